@@ -1,0 +1,86 @@
+"""The lecture's stratified and low-discrepancy patterns on [0, 1)^dim (one function per method).
+
+Each takes (n, dim, rng, **params) and returns float64 (n, dim); validation of n, dim and
+params happens once, in registry.generate.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+
+from .radical_inverse import gray_suffix_parity, radical_inverse_range, random_digit_permutations
+from .unit_interval import PRIMES
+
+
+def grid_side(n: int, dim: int) -> int:
+    """K with K**dim == n, or None."""
+    k = round(n ** (1.0 / dim))
+    for cand in (k - 1, k, k + 1):
+        if cand >= 1 and cand**dim == n:
+            return cand
+    return None
+
+
+def _strata(k: int, dim: int) -> np.ndarray:
+    """Integer cell indices of a K^dim grid, (K^dim, dim), first axis fastest."""
+    axes = np.indices((k,) * dim).reshape(dim, -1).T
+    return axes[:, ::-1].astype(np.float64)
+
+
+def regular(n, dim, rng):
+    k = grid_side(n, dim)
+    return (_strata(k, dim) + 0.5) / k
+
+
+def random(n, dim, rng):
+    return rng.random((n, dim))
+
+
+def semijitter(n, dim, rng, amplitude=0.5):
+    k = grid_side(n, dim)
+    u = rng.random((n, dim))
+    return (_strata(k, dim) + 0.5 + amplitude * (u - 0.5)) / k
+
+
+def jitter(n, dim, rng):
+    k = grid_side(n, dim)
+    return (_strata(k, dim) + rng.random((n, dim))) / k
+
+
+def nrooks(n, dim, rng):
+    rows = np.stack([rng.permutation(n) for _ in range(dim)], axis=1).astype(np.float64)
+    return (rows + rng.random((n, dim))) / n
+
+
+def halton(n, dim, rng, scramble=False, start=0):
+    cols = []
+    for base in PRIMES[:dim]:
+        perms = random_digit_permutations(base, rng) if scramble else None
+        cols.append(radical_inverse_range(base, start, n, perms))
+    return np.stack(cols, axis=1)
+
+
+def hammersley(n, dim, rng, scramble=False):
+    first = np.arange(n, dtype=np.float64) / n
+    if dim == 1:
+        return first[:, None]
+    return np.concatenate([first[:, None], halton(n, dim - 1, rng, scramble=scramble)], axis=1)
+
+
+def lp(n, dim, rng):
+    """Larcher-Pillichshammer: (i/N, LP(i)), LP = base-2 radical inverse with XOR of digits."""
+    from .radical_inverse import radical_inverse
+
+    second = radical_inverse(2, gray_suffix_parity(np.arange(n, dtype=np.uint64)))
+    return np.stack([np.arange(n, dtype=np.float64) / n, second], axis=1)
+
+
+def sobol(n, dim, rng):
+    from scipy.stats import qmc
+
+    engine = qmc.Sobol(d=dim, scramble=True, rng=rng)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # balance warning for n not a power of two
+        return engine.random(n)

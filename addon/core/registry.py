@@ -1,0 +1,178 @@
+"""The one registry of sampling methods: UI, CLI, tests and the study all read METHODS.
+
+generate(method, n, dim=2, seed=0, **params) validates everything at the door (ValueError
+naming the parameter and its allowed range) and returns float64 (n, dim) in [0, 1), clamped
+so that a float32 cast never gives 1.0.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable
+
+import numpy as np
+
+from . import best_candidate as _bc
+from . import patterns as _p
+from . import poisson as _pd
+from .unit_interval import clamp_unit
+
+MAX_POINTS = 50_000_000
+
+
+@dataclass(frozen=True)
+class Param:
+    name: str
+    kind: type  # int, float or bool
+    default: Any
+    minimum: float | None = None
+    maximum: float | None = None
+    description: str = ""
+    optional: bool = False  # default None means "derived" (e.g. poisson radius from n)
+
+    def range_text(self) -> str:
+        if self.kind is bool:
+            return "true or false"
+        lo = "-inf" if self.minimum is None else f"{self.minimum:g}"
+        hi = "inf" if self.maximum is None else f"{self.maximum:g}"
+        return f"[{lo}, {hi}]"
+
+    def check(self, method: str, value):
+        if value is None and self.optional:
+            return None
+        if self.kind is bool:
+            if not isinstance(value, (bool, np.bool_)):
+                raise ValueError(f"{self.name}: {method} expects true or false, got {value!r}")
+            return bool(value)
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise ValueError(f"{self.name}: {method} expects a number in {self.range_text()}, got {value!r}")
+        if self.kind is int and float(value) != int(value):
+            raise ValueError(f"{self.name}: {method} expects an integer in {self.range_text()}, got {value!r}")
+        value = self.kind(value)
+        if not math.isfinite(value) or (self.minimum is not None and value < self.minimum) or (
+                self.maximum is not None and value > self.maximum):
+            raise ValueError(f"{self.name}: {method} allows {self.range_text()}, got {value!r}")
+        return value
+
+
+@dataclass(frozen=True)
+class Method:
+    name: str
+    label: str
+    description: str
+    func: Callable
+    params: tuple[Param, ...] = ()
+    deterministic: bool = False
+    progressive: bool = False  # every prefix is itself a valid pattern of the method
+    max_dim: int = 10
+    n_rule: str = "any"  # "any", "power" (n = K^dim), "max_fill" (n may be omitted)
+    family: str = "stochastic"
+    extra: dict = field(default_factory=dict)
+
+    def to_json(self) -> dict:
+        return {
+            "name": self.name, "label": self.label, "description": self.description,
+            "deterministic": self.deterministic, "progressive": self.progressive,
+            "max_dim": self.max_dim, "n_rule": self.n_rule, "family": self.family,
+            "params": [{"name": p.name, "type": p.kind.__name__, "default": p.default,
+                        "min": p.minimum, "max": p.maximum, "description": p.description}
+                       for p in self.params],
+        }
+
+
+_SCRAMBLE = Param("scramble", bool, False, description="random digit permutations per digit position")
+
+METHODS: dict[str, Method] = {m.name: m for m in [
+    Method("regular", "Regular", "Uniform grid, one sample at each cell centre (K^dim points)",
+           _p.regular, deterministic=True, n_rule="power", family="stratified"),
+    Method("random", "Random", "N independent uniform samples", _p.random, progressive=True),
+    Method("jitter", "Jittered", "One uniform sample in each of K^dim equal cells", _p.jitter,
+           n_rule="power", family="stratified"),
+    Method("semijitter", "Semi-jittered",
+           "One sample per cell, moving only within a centred box of the given fraction of the cell",
+           _p.semijitter, params=(Param("amplitude", float, 0.5, 0.0, 1.0,
+                                        "box size as a fraction of the cell: 1 = jitter, 0 = regular"),),
+           n_rule="power", family="stratified"),
+    Method("nrooks", "N-rooks", "One sample in every row and column (Latin hypercube)", _p.nrooks,
+           family="stratified"),
+    Method("hammersley", "Hammersley", "(i/N, g_2(i), g_3(i), ...): fixed N, excellent discrepancy",
+           _p.hammersley, params=(_SCRAMBLE,), deterministic=True, family="low-discrepancy"),
+    Method("halton", "Halton", "(g_2(i), g_3(i), g_5(i), ...) radical inverses in the first primes",
+           _p.halton, params=(_SCRAMBLE,), deterministic=True, progressive=True, family="low-discrepancy"),
+    Method("lp", "Larcher-Pillichshammer", "(i/N, LP(i)): base-2 radical inverse with XOR of digits",
+           _p.lp, deterministic=True, max_dim=2, family="low-discrepancy"),
+    Method("poisson", "Poisson disk", "Dart throwing with a minimum distance (2-D: maximal fill)",
+           _pd.poisson_disk,
+           params=(Param("radius", float, None, 1e-6, math.sqrt(10.0), "minimum distance (default from n)",
+                         optional=True),
+                   Param("toroidal", bool, True, description="distances wrap around the unit square")),
+           n_rule="max_fill", family="blue-noise"),
+    Method("best_candidate", "Best candidate (Mitchell)",
+           "Sample k+1 is the farthest of k*q random candidates from its k predecessors",
+           _bc.best_candidate,
+           params=(Param("quality", int, 10, 1, 1000, "q: candidates per existing sample"),
+                   Param("toroidal", bool, True, description="distances wrap around the unit square")),
+           progressive=True, family="blue-noise"),
+    Method("sobol", "Sobol (scrambled)", "scipy's scrambled Sobol' (LMS + digital shift), Cycles' baseline",
+           _p.sobol, progressive=True, max_dim=10, family="low-discrepancy"),
+]}
+
+
+def method(name: str) -> Method:
+    if name not in METHODS:
+        raise ValueError(f"method: unknown {name!r}; allowed: {', '.join(METHODS)}")
+    return METHODS[name]
+
+
+def allowed_n_text(m: Method, dim: int, near: int) -> str:
+    k = max(1, round(near ** (1.0 / dim)))
+    examples = sorted({max(1, c) ** dim for c in (k - 1, k, k + 1)})
+    return f"n = K^{dim} (e.g. {', '.join(map(str, examples))})"
+
+
+def check_n(m: Method, n, dim: int) -> int | None:
+    if n is None:
+        if m.n_rule == "max_fill":
+            return None
+        raise ValueError(f"n: {m.name} needs a sample count, an integer in [1, {MAX_POINTS}]")
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_POINTS:
+        raise ValueError(f"n: must be an integer in [1, {MAX_POINTS}], got {n!r}")
+    n = int(n)
+    if m.n_rule == "power" and _p.grid_side(n, dim) is None:
+        raise ValueError(f"n: {m.name} in {dim}-D needs {allowed_n_text(m, dim, n)}, got {n}")
+    return n
+
+
+def check_params(m: Method, params: dict) -> dict:
+    known = {p.name: p for p in m.params}
+    unknown = set(params) - set(known)
+    if unknown:
+        allowed = ", ".join(known) or "none"
+        raise ValueError(f"{sorted(unknown)[0]}: not a parameter of {m.name} (allowed: {allowed})")
+    return {p.name: p.check(m.name, params.get(p.name, p.default)) for p in m.params}
+
+
+def check_dim(m: Method, dim) -> int:
+    if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)) or not 1 <= dim <= m.max_dim:
+        raise ValueError(f"dim: {m.name} allows an integer in [1, {m.max_dim}], got {dim!r}")
+    if m.name == "lp" and dim != 2:
+        raise ValueError(f"dim: lp is a 2-D point set, allowed [2, 2], got {dim}")
+    return int(dim)
+
+
+def check_seed(seed) -> int:
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**63:
+        raise ValueError(f"seed: must be an integer in [0, 2^63), got {seed!r}")
+    return int(seed)
+
+
+def generate(name: str, n: int | None, *, dim: int = 2, seed: int = 0, **params) -> np.ndarray:
+    """Points of a registered method: float64 (n, dim), every value in [0, 1), float32-safe."""
+    m = method(name)
+    dim = check_dim(m, dim)
+    n = check_n(m, n, dim)
+    values = check_params(m, params)
+    rng = np.random.default_rng(check_seed(seed))
+    points = np.ascontiguousarray(m.func(n, dim, rng, **values), dtype=np.float64)
+    return clamp_unit(points)
