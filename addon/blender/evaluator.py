@@ -1,0 +1,291 @@
+"""Cycles evaluator: renders a scene's image function at exactly the film positions we ask for.
+
+Per-pixel positions go through the film camera (an OSL camera reading a texture of film
+positions), many passes batched into one render as tiles of one large image. Shared offsets
+go through a camera shift on the scene's own camera. Every render is 1 spp with the
+GAUSSIAN 0.01 filter (exact to ~3e-5 px). Settings are restored on exit.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import bpy
+import numpy as np
+
+from ..core.exr_io import read_exr, write_positions_exr
+
+SHADER_PATH = Path(__file__).with_name("film_camera.osl")
+MAX_BATCH_PIXELS = 1 << 22  # 4 Mpx per batched render
+MAX_SIDE = 16384
+
+
+def _ensure_oslquery_importable() -> None:
+    site = os.path.join(bpy.utils.resource_path("LOCAL"), "python", "lib", "python3.11", "site-packages")
+    if os.path.isdir(site) and site not in sys.path:
+        sys.path.append(site)  # the module build keeps oslquery there, off sys.path
+
+
+def scratch_dir() -> Path:
+    base = "/dev/shm" if os.path.isdir("/dev/shm") and os.access("/dev/shm", os.W_OK) else tempfile.gettempdir()
+    path = Path(tempfile.mkdtemp(prefix="sampling_lab_", dir=base))
+    return path
+
+
+class _Settings:
+    """Sets attributes and remembers the originals, restored in reverse order."""
+
+    def __init__(self):
+        self.saved = []
+
+    def set(self, owner, attr, value):
+        self.saved.append((owner, attr, getattr(owner, attr)))
+        setattr(owner, attr, value)
+
+    def restore(self):
+        for owner, attr, value in reversed(self.saved):
+            try:
+                setattr(owner, attr, value)
+            except (AttributeError, TypeError, ReferenceError):
+                pass
+        self.saved.clear()
+
+
+def film_frame(scene, cam_obj) -> dict:
+    """Film pixel (x right, y down from the top-left corner) -> camera-space point (z forward, y up)."""
+    w, h = effective_resolution(scene)
+    corners = [np.array(v, dtype=np.float64) for v in cam_obj.data.view_frame(scene=scene)]
+    top_right, _bottom_right, bottom_left, top_left = corners
+    for v in corners:
+        v[2] = -v[2]  # Blender's camera looks down -z; Cycles' camera space looks down +z
+    ortho = cam_obj.data.type == "ORTHO"
+    if not ortho:
+        scale = 1.0 / top_left[2]  # put the frame on the z = 1 plane
+        top_right, bottom_left, top_left = top_right * scale, bottom_left * scale, top_left * scale
+    return {"orthographic": ortho, "origin": top_left, "step_x": (top_right - top_left) / w,
+            "step_y": (bottom_left - top_left) / h}
+
+
+def effective_resolution(scene) -> tuple[int, int]:
+    r = scene.render
+    return (max(1, r.resolution_x * r.resolution_percentage // 100),
+            max(1, r.resolution_y * r.resolution_percentage // 100))
+
+
+class CyclesEvaluator:
+    """Use as a context manager around renders of one scene; the scene is restored afterwards."""
+
+    def __init__(self, scene=None, *, threads: int = 0):
+        self.scene = scene or bpy.context.scene
+        if self.scene.camera is None:
+            raise ValueError("scene: has no camera; add one or pick a scene with a camera")
+        if self.scene.camera.data.type not in ("PERSP", "ORTHO"):
+            raise ValueError("camera: type must be perspective or orthographic, "
+                             f"got {self.scene.camera.data.type}")
+        self.width, self.height = effective_resolution(self.scene)
+        self.threads = threads
+        self.settings = _Settings()
+        self.scratch = None
+        self.counter = 0
+        self.timing = {"cycles": 0.0, "read": 0.0, "write_positions": 0.0}
+        self._film_camera = None
+
+    # -- set-up --------------------------------------------------------------------------
+    def __enter__(self):
+        s, sc = self.settings, self.scene
+        self.scratch = scratch_dir()
+        for layer in sc.view_layers:
+            layer.update()  # matrices of freshly built objects are evaluated only now
+        self.frame = film_frame(sc, sc.camera)
+        cy, r = sc.cycles, sc.render
+        s.set(r, "engine", "CYCLES")
+        for attr, value in (("device", "CPU"), ("samples", 1), ("use_denoising", False),
+                            ("use_adaptive_sampling", False), ("pixel_filter_type", "GAUSSIAN"),
+                            ("filter_width", 0.01), ("seed", 0), ("use_animated_seed", False),
+                            ("shading_system", False)):
+            s.set(cy, attr, value)
+        s.set(r, "use_persistent_data", True)
+        s.set(r, "resolution_percentage", 100)
+        s.set(r, "resolution_x", self.width)
+        s.set(r, "resolution_y", self.height)
+        s.set(r, "film_transparent", False)
+        s.set(r, "use_compositing", False)
+        s.set(r, "use_sequencer", False)
+        s.set(r, "threads_mode", "FIXED" if self.threads else "AUTO")
+        if self.threads:
+            s.set(r, "threads", self.threads)
+        img = r.image_settings
+        s.set(img, "file_format", "OPEN_EXR")
+        s.set(img, "color_depth", "32")
+        s.set(img, "exr_codec", "NONE")
+        s.set(img, "color_mode", "RGBA")
+        s.set(r, "filepath", str(self.scratch / "pass.exr"))
+        return self
+
+    def __exit__(self, *exc):
+        self.settings.restore()
+        if self._film_camera is not None:
+            cam_obj, cam_data, text = self._film_camera
+            bpy.data.objects.remove(cam_obj)
+            bpy.data.cameras.remove(cam_data)
+            bpy.data.texts.remove(text)
+            self._film_camera = None
+        if self.scratch is not None:
+            for f in self.scratch.glob("*"):
+                f.unlink(missing_ok=True)
+            self.scratch.rmdir()
+        return False
+
+    def _render(self, frame=None, subframe: float = 0.0) -> np.ndarray:
+        sc = self.scene
+        if frame is not None:
+            sc.frame_set(int(frame), subframe=float(subframe))
+        self.counter += 1
+        path = self.scratch / f"pass_{self.counter}.exr"
+        sc.render.filepath = str(path)
+        t = time.perf_counter()
+        bpy.ops.render.render(write_still=True, scene=sc.name)
+        self.timing["cycles"] += time.perf_counter() - t
+        t = time.perf_counter()
+        pixels, _ = read_exr(path)
+        path.unlink(missing_ok=True)
+        self.timing["read"] += time.perf_counter() - t
+        return pixels
+
+    # -- the film camera -----------------------------------------------------------------
+    def _use_film_camera(self):
+        if self._film_camera is None:
+            self._source_camera = self.scene.camera
+            _ensure_oslquery_importable()
+            import cycles.osl  # noqa: F401  (Blender's own Cycles add-on module)
+
+            src = self.scene.camera
+            text = bpy.data.texts.new("sampling_lab_film_camera.osl")
+            text.from_string(SHADER_PATH.read_text())
+            data = bpy.data.cameras.new("SamplingLabFilmCamera")
+            data.type = "CUSTOM"
+            data.custom_mode = "INTERNAL"
+            data.custom_shader = text
+            data.clip_start, data.clip_end = src.data.clip_start, src.data.clip_end
+            data.shift_x = data.shift_y = 0.0  # the raster position must span exactly 0..1
+            obj = bpy.data.objects.new("SamplingLabFilmCamera", data)
+            obj.matrix_world = src.matrix_world.copy()
+            messages = []
+            ok = cycles.osl.update_custom_camera_shader(data, lambda kind, msg: messages.append(msg))
+            if not ok:
+                raise RuntimeError(f"film camera: OSL compilation failed: {messages}")
+            props = data.cycles_custom
+            props["orthographic"] = int(self.frame["orthographic"])
+            for name in ("origin", "step_x", "step_y"):
+                for axis, value in zip("xyz", self.frame[name]):
+                    props[f"{name}_{axis}"] = float(value)
+            self._film_camera = (obj, data, text)
+            self.settings.set(self.scene, "camera", obj)
+            self.scene.collection.objects.link(obj)
+        return self._film_camera
+
+    def _sync_film_camera(self):
+        obj = self._film_camera[0]
+        self.scene.view_layers[0].update()
+        obj.matrix_world = self._source_camera.matrix_world.copy()
+
+    # -- public API ----------------------------------------------------------------------
+    def render_points(self, pixel_xy: np.ndarray, offsets: np.ndarray, frame=None, subframe=0.0,
+                      layout: tuple[int, int] | None = None) -> np.ndarray:
+        """Values at film positions pixel + offset: pixel_xy (N, 2) ints (col, row), offsets (N, 2).
+
+        Renders ceil(N / side) rows of a compact strip; cost grows with N. layout=(w, h) fixes
+        the strip so that a batch of whole frames maps tile by tile (see render_passes).
+        """
+        n = len(pixel_xy)
+        if layout is None:
+            side = min(MAX_SIDE, max(1, int(math.ceil(math.sqrt(n)))))
+            layout = (side, int(math.ceil(n / side)))
+        w, h = layout
+        if w * h < n:
+            raise ValueError("layout: too small for the points")
+        self._use_film_camera()
+        self.scene.camera = self._film_camera[0]
+        self._sync_film_camera()
+        tex = np.zeros((h * w, 4), dtype=np.float32)
+        tex[:n, 0:2] = pixel_xy
+        tex[:n, 2:4] = offsets
+        t = time.perf_counter()
+        self.counter += 1
+        tex_path = self.scratch / f"positions_{self.counter}.exr"  # unique path: the texture cache is sticky
+        write_positions_exr(tex_path, tex.reshape(h, w, 4))
+        self._film_camera[1].cycles_custom["positions"] = str(tex_path)
+        self._film_camera[1].update_tag()
+        self.timing["write_positions"] += time.perf_counter() - t
+        r = self.scene.render
+        saved = (r.resolution_x, r.resolution_y)
+        r.resolution_x, r.resolution_y = w, h
+        try:
+            pixels = self._render(frame, subframe)
+        finally:
+            r.resolution_x, r.resolution_y = saved
+            tex_path.unlink(missing_ok=True)
+        return pixels.reshape(h * w, -1)[:n]
+
+    def passes_per_batch(self) -> int:
+        return max(1, min(MAX_BATCH_PIXELS // (self.width * self.height), (MAX_SIDE // self.width)
+                          * (MAX_SIDE // self.height)))
+
+    def render_passes(self, offsets: np.ndarray, frame=None, subframe=0.0) -> np.ndarray:
+        """offsets (B, H, W, 2) per-pixel positions (x right, y down) -> values (B, H, W, 4)."""
+        b, h, w = offsets.shape[:3]
+        tiles_x = max(1, min(b, MAX_SIDE // w, int(math.ceil(math.sqrt(b * h / w)))))
+        tiles_y = int(math.ceil(b / tiles_x))
+        cols, rows = np.meshgrid(np.arange(w), np.arange(h))
+        grid_xy = np.zeros((tiles_y, h, tiles_x, w, 2), dtype=np.float64)
+        grid_off = np.full((tiles_y, h, tiles_x, w, 2), 0.5)
+        for k in range(b):
+            ty, tx = divmod(k, tiles_x)
+            grid_xy[ty, :, tx, :, 0], grid_xy[ty, :, tx, :, 1] = cols, rows
+            grid_off[ty, :, tx, :, :] = offsets[k]
+        values = self.render_points(grid_xy.reshape(-1, 2), grid_off.reshape(-1, 2), frame, subframe,
+                                    layout=(tiles_x * w, tiles_y * h))
+        values = values.reshape(tiles_y, h, tiles_x, w, -1)
+        return np.stack([values[k // tiles_x, :, k % tiles_x] for k in range(b)])
+
+    def _use_scene_camera(self):
+        if self._film_camera is not None and self.scene.camera == self._film_camera[0]:
+            self.scene.camera = self._source_camera
+
+    def render_shared(self, offset, frame=None, subframe=0.0) -> np.ndarray:
+        """One pass with the same offset (x right, y down) in every pixel, via the camera shift."""
+        self._use_scene_camera()
+        cam = self.scene.camera.data
+        r = self.scene.render
+        ax, ay = r.pixel_aspect_x, r.pixel_aspect_y
+        fit = cam.sensor_fit
+        if fit == "AUTO":
+            extent = max(self.width * ax, self.height * ay)
+        elif fit == "HORIZONTAL":
+            extent = self.width * ax
+        else:
+            extent = self.height * ay
+        base = (cam.shift_x, cam.shift_y)
+        cam.shift_x = base[0] + (offset[0] - 0.5) * ax / extent
+        cam.shift_y = base[1] - (offset[1] - 0.5) * ay / extent
+        try:
+            return self._render(frame, subframe)
+        finally:
+            cam.shift_x, cam.shift_y = base
+
+    def render_native(self, spp: int, filter_type: str = "BOX", filter_width: float = 1.0, seed: int = 0,
+                      frame=None) -> np.ndarray:
+        """Cycles' own sampler at spp samples per pixel (the user's alternative, and the reference)."""
+        self._use_scene_camera()
+        cy = self.scene.cycles
+        saved = (cy.samples, cy.pixel_filter_type, cy.filter_width, cy.seed)
+        cy.samples, cy.pixel_filter_type, cy.filter_width, cy.seed = spp, filter_type, filter_width, seed
+        try:
+            return self._render(frame)
+        finally:
+            cy.samples, cy.pixel_filter_type, cy.filter_width, cy.seed = saved
