@@ -26,9 +26,10 @@ PIP_PLATFORM = {  # Blender platform -> pip --platform tag
 
 
 def blender_ext_cli() -> Path:
-    import bpy  # the wheel ships the builder; only its path is needed
+    import sysconfig
 
-    cli = Path(bpy.__file__).parent / "5.0/scripts/addons_core/bl_pkg/cli/blender_ext.py"
+    # The bpy wheel ships Blender's own extension builder and validator.
+    cli = Path(sysconfig.get_paths()["platlib"]) / "bpy/5.0/scripts/addons_core/bl_pkg/cli/blender_ext.py"
     if not cli.exists():
         raise FileNotFoundError(f"Blender's extension CLI not found at {cli}")
     return cli

@@ -8,6 +8,7 @@ GAUSSIAN 0.01 filter (exact to ~3e-5 px). Settings are restored on exit.
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import sys
@@ -35,6 +36,21 @@ def scratch_dir() -> Path:
     base = "/dev/shm" if os.path.isdir("/dev/shm") and os.access("/dev/shm", os.W_OK) else tempfile.gettempdir()
     path = Path(tempfile.mkdtemp(prefix="sampling_lab_", dir=base))
     return path
+
+
+@contextlib.contextmanager
+def quiet_stdout():
+    """Silence Blender's per-render log lines (written to file descriptor 1 by C code)."""
+    sys.stdout.flush()
+    saved = os.dup(1)
+    devnull = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 1)
+        yield
+    finally:
+        os.dup2(saved, 1)
+        os.close(saved)
+        os.close(devnull)
 
 
 class _Settings:
@@ -149,7 +165,8 @@ class CyclesEvaluator:
         path = self.scratch / f"pass_{self.counter}.exr"
         sc.render.filepath = str(path)
         t = time.perf_counter()
-        bpy.ops.render.render(write_still=True, scene=sc.name)
+        with quiet_stdout():
+            bpy.ops.render.render(write_still=True, scene=sc.name)
         self.timing["cycles"] += time.perf_counter() - t
         t = time.perf_counter()
         pixels, _ = read_exr(path)

@@ -1,0 +1,1 @@
+"""The thin Blender layer: turns core results into Blender data and back."""

@@ -1,0 +1,60 @@
+"""Pattern -> point-cloud object: mesh of loose vertices converted to a PointCloud (5.0.1 has no resize)."""
+
+from __future__ import annotations
+
+import math
+
+import bpy
+import numpy as np
+
+
+def _point_material():
+    mat = bpy.data.materials.get("SamplingLab Points")
+    if mat is not None:
+        return mat
+    mat = bpy.data.materials.new("SamplingLab Points")
+    nt = mat.node_tree
+    for node in list(nt.nodes):
+        nt.nodes.remove(node)
+    out = nt.nodes.new("ShaderNodeOutputMaterial")
+    emission = nt.nodes.new("ShaderNodeEmission")
+    attr = nt.nodes.new("ShaderNodeAttribute")
+    attr.attribute_type = "GEOMETRY"
+    attr.attribute_name = "order"  # index / (N - 1): generation order in 0..1
+    ramp = nt.nodes.new("ShaderNodeValToRGB")
+    ramp.color_ramp.elements[0].color = (0.1, 0.2, 1.0, 1.0)
+    ramp.color_ramp.elements[1].color = (1.0, 0.3, 0.05, 1.0)
+    nt.links.new(attr.outputs["Fac"], ramp.inputs["Fac"])
+    nt.links.new(ramp.outputs["Color"], emission.inputs["Color"])
+    nt.links.new(emission.outputs[0], out.inputs["Surface"])
+    return mat
+
+
+def pattern_object(points: np.ndarray, name: str = "Pattern", *, level=None, stratum=None, size: float = 1.0,
+                   collection=None):
+    """A point-cloud object with attributes index, order, level, stratum; points in a unit square/cube."""
+    n, dim = points.shape
+    co = np.zeros((n, 3))
+    co[:, : min(dim, 3)] = points[:, :3] * size
+    mesh = bpy.data.meshes.new(name)
+    mesh.vertices.add(n)
+    mesh.vertices.foreach_set("co", co.astype(np.float32).ravel())
+    attrs = {"index": np.arange(n, dtype=np.int32),
+             "level": np.zeros(n, np.int32) if level is None else np.asarray(level, np.int32),
+             "stratum": np.zeros(n, np.int32) if stratum is None else np.asarray(stratum, np.int32)}
+    for key, values in attrs.items():
+        mesh.attributes.new(key, "INT", "POINT").data.foreach_set("value", values)
+    order = np.arange(n, dtype=np.float32) / max(1, n - 1)
+    mesh.attributes.new("order", "FLOAT", "POINT").data.foreach_set("value", order)
+    obj = bpy.data.objects.new(name, mesh)
+    (collection or bpy.context.scene.collection).objects.link(obj)
+    with bpy.context.temp_override(active_object=obj, selected_objects=[obj], selected_editable_objects=[obj],
+                                   object=obj):
+        bpy.ops.object.convert(target="POINTCLOUD")
+    obj = bpy.data.objects[obj.name]
+    radius = 0.25 * size / math.sqrt(max(n, 1)) if dim == 2 else 0.2 * size / max(n, 1) ** (1 / 3)
+    cloud = obj.data
+    attr = cloud.attributes.get("radius") or cloud.attributes.new("radius", "FLOAT", "POINT")
+    attr.data.foreach_set("value", np.full(n, radius, np.float32))
+    cloud.materials.append(_point_material())
+    return obj

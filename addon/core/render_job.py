@@ -1,0 +1,141 @@
+"""One render run as a job: positions -> evaluator -> accumulator -> image, with checkpoints.
+
+run_render(...) is a generator yielding progress dicts (pass k of K, samples/s, ETA); the UI
+drives it from a modal timer, scripts and tests with a plain loop. A checkpoint (running
+sums, next pass, the run spec) is written atomically every few seconds; resuming from it
+gives a bit-identical image because pass positions depend only on the spec's seed.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+
+from .accumulator import Accumulator
+from .decorrelation import check_mode, pixel_samples
+from .filters import check_filter
+from .registry import check_params, check_seed, method
+
+CHECKPOINT_SECONDS = 2.0
+MAX_SIDE = 8192
+
+
+@dataclass
+class RenderSpec:
+    scene: str
+    method: str = "jitter"
+    spp: int = 16
+    mode: str = "shift"
+    filter: str = "box"
+    radius: float | None = None
+    seed: int = 0
+    width: int = 0
+    height: int = 0
+    frame: int = 1
+    time_samples: int = 1
+    params: dict | None = None
+
+    def validate(self) -> "RenderSpec":
+        m = method(self.method)
+        if not isinstance(self.spp, int) or not 1 <= self.spp <= 65536:
+            raise ValueError(f"spp: must be an integer in [1, 65536], got {self.spp!r}")
+        check_mode(self.mode)
+        check_filter(self.filter, self.radius)
+        check_seed(self.seed)
+        check_params(m, self.params or {})
+        for name in ("width", "height"):
+            v = getattr(self, name)
+            if not isinstance(v, int) or not 1 <= v <= MAX_SIDE:
+                raise ValueError(f"resolution: {name} must be an integer in [1, {MAX_SIDE}], got {v!r}")
+        if not isinstance(self.time_samples, int) or not 1 <= self.time_samples <= 1024:
+            raise ValueError(f"time-samples: must be an integer in [1, 1024], got {self.time_samples!r}")
+        return self
+
+    def key(self) -> str:
+        return json.dumps(asdict(self), sort_keys=True)
+
+
+def positions_for(spec: RenderSpec) -> np.ndarray:
+    """(H, W, K, 2) in-pixel positions (x right, y down) of the whole run."""
+    return pixel_samples(spec.method, spec.spp, spec.height, spec.width, mode=spec.mode, dim=2,
+                         seed=spec.seed, **(spec.params or {}))
+
+
+def pass_time(spec: RenderSpec, k: int) -> tuple[int, float]:
+    """(frame, subframe) of pass k: time samples stratified within the frame."""
+    if spec.time_samples <= 1:
+        return spec.frame, 0.0
+    slot = k % spec.time_samples
+    u = np.random.default_rng([spec.seed, 7, k]).random()
+    return spec.frame, (slot + u) / spec.time_samples
+
+
+def _save_checkpoint(path: Path, spec: RenderSpec, acc: Accumulator, next_pass: int, timing: dict) -> None:
+    tmp = path.with_name(path.name + ".partial.npz")
+    state = acc.state()
+    np.savez(tmp, spec=spec.key(), next_pass=next_pass, timing=json.dumps(timing), **state)
+    os.replace(tmp, path)
+
+
+def run_render(spec: RenderSpec, evaluator, checkpoint: Path | None = None, resume: bool = False,
+               batch: int | None = None):
+    """Yield progress dicts; the last one has 'image' (H, W, 3 float64), 'stats' and 'timing'."""
+    spec.validate()
+    timing = {"generation": 0.0, "render": 0.0, "accumulate": 0.0}
+    t = time.perf_counter()
+    positions = positions_for(spec)
+    timing["generation"] = time.perf_counter() - t
+    acc = Accumulator(spec.height, spec.width, 3, spec.filter, spec.radius)
+    start = 0
+    if resume and checkpoint is not None and Path(checkpoint).exists():
+        with np.load(checkpoint) as state:
+            if str(state["spec"]) != spec.key():
+                raise ValueError("resume: the checkpoint belongs to a different run spec; remove it or "
+                                 "drop --resume")
+            acc.load(state)
+            start = int(state["next_pass"])
+            timing.update(json.loads(str(state["timing"])))
+    per_batch = batch or (evaluator.passes_per_batch() if hasattr(evaluator, "passes_per_batch") else 64)
+    shared = spec.mode == "shared"
+    last_save = time.perf_counter()
+    began = time.perf_counter()
+    k = start
+    while k < spec.spp:
+        frame, subframe = pass_time(spec, k)
+        # Passes in one batch share a time: stop the batch where the time changes.
+        count = 1 if (shared or spec.time_samples > 1) else min(per_batch, spec.spp - k)
+        offsets = np.moveaxis(positions[:, :, k:k + count, :], 2, 0)
+        t = time.perf_counter()
+        if shared:
+            values = evaluator.render_shared(offsets[0, 0, 0], frame, subframe)[None]
+        else:
+            values = evaluator.render_passes(np.ascontiguousarray(offsets), frame, subframe)
+        timing["render"] += time.perf_counter() - t
+        t = time.perf_counter()
+        for j in range(count):
+            acc.add_pass(offsets[j], values[j])
+        timing["accumulate"] += time.perf_counter() - t
+        k += count
+        now = time.perf_counter()
+        if checkpoint is not None and (now - last_save > CHECKPOINT_SECONDS or k == spec.spp):
+            _save_checkpoint(Path(checkpoint), spec, acc, k, timing)
+            last_save = now
+        rate = (k - start) * spec.width * spec.height / max(now - began, 1e-9)
+        eta = (spec.spp - k) * spec.width * spec.height / max(rate, 1e-9)
+        yield {"pass": k, "passes": spec.spp, "samples_per_s": rate, "eta_s": eta}
+    image, stats = acc.image()
+    stats["passes"] = spec.spp
+    yield {"pass": spec.spp, "passes": spec.spp, "done": True, "image": image, "stats": stats, "timing": timing}
+
+
+def finish(job) -> dict:
+    """Drive a job generator to the end (headless) and return its final record."""
+    last = None
+    for last in job:
+        pass
+    return last

@@ -1,0 +1,53 @@
+"""Test harness: builds the extension zip, installs it with Blender's own installer into a
+temporary user folder, and resets Blender's data between tests."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+USER_RESOURCES = Path(tempfile.mkdtemp(prefix="sampling_lab_user_"))
+os.environ["BLENDER_USER_RESOURCES"] = str(USER_RESOURCES)  # read by bpy at import: set first
+os.environ.setdefault("SAMPLING_LAB_CACHE", str(USER_RESOURCES / "cache"))
+sys.path.insert(0, str(ROOT))
+sys.path.insert(0, str(ROOT / "scripts"))
+
+ADDON_MODULE = "bl_ext.user_default.sampling_lab"
+
+
+@pytest.fixture(scope="session")
+def extension_zip(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("dist")
+    subprocess.run([sys.executable, str(ROOT / "scripts" / "build_extension.py"), "--out-dir", str(out)],
+                   check=True, capture_output=True)
+    (zip_path,) = out.glob("sampling_lab-*.zip")
+    return zip_path
+
+
+@pytest.fixture(scope="session")
+def installed_addon(extension_zip):
+    import bpy  # noqa: I001  (bpy first: it puts addon_utils on sys.path)
+    import addon_utils
+
+    result = bpy.ops.extensions.package_install_files(filepath=str(extension_zip), repo="user_default",
+                                                      enable_on_install=True)
+    assert result == {"FINISHED"}
+    assert ADDON_MODULE in {mod.__name__ for mod in addon_utils.modules()}
+    import importlib
+
+    return importlib.import_module(ADDON_MODULE)
+
+
+@pytest.fixture
+def fresh_blender():
+    import bpy
+
+    bpy.ops.wm.read_homefile(use_empty=True)
+    yield bpy
+    bpy.ops.wm.read_homefile(use_empty=True)

@@ -1,0 +1,161 @@
+"""Render a scene with our sample positions: DIR/image.exr, DIR/image.png, DIR/run.json.
+
+  .venv/bin/python scripts/render.py --scene checkerboard --method jitter --spp 16 --out out/r1
+  blender --background --python scripts/render.py -- --scene checkerboard --spp 16 --out out/r1
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import _cli
+
+from addon.core import decorrelation, filters, registry
+from addon.core.render_job import RenderSpec, run_render
+
+
+def parse_resolution(text: str | None):
+    if not text:
+        return None
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise _cli.UsageError(f"--resolution expects WxH (e.g. 96x64), got {text!r}") from None
+    return w, h
+
+
+def check_out_dir(path: Path) -> Path:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        probe = path / ".write_test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise _cli.UsageError(f"--out: cannot write to {path} ({exc.strerror})") from None
+    return path
+
+
+def progress_bar(state: dict, stream=sys.stderr) -> None:
+    k, n = state["pass"], state["passes"]
+    filled = int(30 * k / n)
+    stream.write(f"\r[{'#' * filled}{'.' * (30 - filled)}] pass {k}/{n}  "
+                 f"{state['samples_per_s'] / 1e6:.2f} Msamples/s  ETA {state['eta_s']:.1f} s ")
+    stream.flush()
+
+
+def open_scene(args):
+    """The Blender scene (or twin) and the resolution to use."""
+    from addon.core.scene_spec import load_scene
+
+    if args.scene.endswith(".blend"):
+        if args.evaluator == "twin":
+            raise _cli.UsageError("--evaluator twin needs a scene name, not a .blend")
+        if not os.path.isfile(args.scene):
+            raise _cli.UsageError(f"--scene: no such file {args.scene}")
+        import bpy
+
+        bpy.ops.wm.open_mainfile(filepath=os.path.abspath(args.scene))
+        scene = bpy.context.scene
+        if scene.camera is None:
+            raise _cli.UsageError(f"--scene: {args.scene} has no camera")
+        return scene, None
+    spec = load_scene(args.scene)
+    res = parse_resolution(args.resolution)
+    if res:
+        spec.resolution = res
+    if args.evaluator == "twin":
+        return None, spec
+    from addon.blender.scene_builder import build_scene
+
+    return build_scene(spec), spec
+
+
+def make_evaluator(args, scene, spec):
+    if args.evaluator == "twin":
+        from addon.core.twins import TwinEvaluator
+
+        return TwinEvaluator(spec)
+    from addon.blender.evaluator import CyclesEvaluator
+
+    return CyclesEvaluator(scene)
+
+
+def main(args) -> int:
+    from addon.core.exr_io import write_exr, write_png
+
+    registry.method(args.method)
+    out = Path(args.out)
+    res = parse_resolution(args.resolution)
+    if res and not all(1 <= v <= 8192 for v in res):
+        raise _cli.UsageError(f"--resolution: each side must be in [1, 8192], got {args.resolution}")
+    check_out_dir(out)
+    scene, spec = open_scene(args)
+    if scene is not None:
+        from addon.blender.evaluator import effective_resolution
+
+        if res:
+            scene.render.resolution_x, scene.render.resolution_y = res
+            scene.render.resolution_percentage = 100
+        width, height = effective_resolution(scene)
+    else:
+        width, height = spec.width, spec.height
+    run = RenderSpec(scene=args.scene, method=args.method, spp=args.spp, mode=args.mode, filter=args.filter,
+                     radius=args.radius, seed=args.seed, width=width, height=height,
+                     frame=args.frame if args.frame is not None else (spec.frame if spec else 1),
+                     time_samples=args.time_samples, params=_cli.parse_params(args.param)).validate()
+    (out / "run.json").unlink(missing_ok=True)  # run.json marks a complete result
+    t0 = time.perf_counter()
+    with make_evaluator(args, scene, spec) as evaluator:
+        final = None
+        for state in run_render(run, evaluator, checkpoint=out / "checkpoint.npz", resume=args.resume):
+            if not args.quiet and not state.get("done"):
+                progress_bar(state)
+            final = state
+        timing = dict(final["timing"], **{k: v for k, v in evaluator.timing.items()})
+    if not args.quiet:
+        sys.stderr.write("\n")
+    timing["total"] = time.perf_counter() - t0
+    image = final["image"]
+    attrs = {"sampling_lab_method": run.method, "sampling_lab_spp": run.spp, "sampling_lab_mode": run.mode,
+             "sampling_lab_filter": run.filter, "sampling_lab_seed": run.seed,
+             "sampling_lab_times": json.dumps(timing)}
+    write_exr(out / "image.exr", image, attrs)
+    write_png(out / "image.png", image)
+    record = {"spec": asdict(run), "evaluator": args.evaluator, "samples": final["stats"]["samples"],
+              "stats": final["stats"], "timing_s": timing, "files": ["image.exr", "image.png"]}
+    tmp = out / ".run.json.partial"
+    tmp.write_text(json.dumps(record, indent=2))
+    os.replace(tmp, out / "run.json")
+    (out / "checkpoint.npz").unlink(missing_ok=True)
+    if not args.quiet:
+        print(json.dumps({"out": str(out), "samples": record["samples"], "timing_s": timing}))
+    return 0
+
+
+def build_parser():
+    p = _cli.parser("Render a scene with Sampling Lab's sample positions.", prog="render.py")
+    p.add_argument("--scene", required=True, help="scene name from scenes/ or a .blend file")
+    p.add_argument("--method", default="jitter", help=f"one of: {', '.join(registry.METHODS)}")
+    p.add_argument("--spp", type=int, default=16)
+    p.add_argument("--mode", default="shift", choices=decorrelation.MODES)
+    p.add_argument("--filter", default="box", choices=list(filters.FILTERS))
+    p.add_argument("--radius", type=float, default=None, help="filter radius in pixels")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--resolution", default=None, help="WxH")
+    p.add_argument("--frame", type=int, default=None)
+    p.add_argument("--time-samples", type=int, default=1)
+    p.add_argument("--param", action="append", help="method parameter key=value (repeatable)")
+    p.add_argument("--evaluator", default="cycles", choices=("cycles", "twin"))
+    p.add_argument("--out", required=True)
+    p.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.npz")
+    p.add_argument("--quiet", action="store_true")
+    return p
+
+
+if __name__ == "__main__":
+    _cli.run(main, build_parser())
