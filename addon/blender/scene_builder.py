@@ -51,13 +51,30 @@ def _checker_material(p: dict):
     return mat
 
 
+def _plane_coordinates(extent: float) -> list[float]:
+    """Grid lines: 0.5 apart up to 16, then doubling. Small triangles near the camera keep
+    Cycles' float32 hit positions exact to ~2e-6 (one huge quad would give ~2e-4)."""
+    near = [0.5 * i for i in range(33)]
+    far = [32.0 * 2**i for i in range(int(math.log2(max(extent, 32.0) / 32.0)) + 1)]
+    pos = sorted({v for v in near + far if v < extent} | {extent})
+    return sorted({-v for v in pos} | set(pos))
+
+
+def _grid_plane(name: str, extent: float):
+    coords = _plane_coordinates(extent)
+    n = len(coords)
+    verts = [(x, y, 0.0) for y in coords for x in coords]
+    faces = [(j * n + i, j * n + i + 1, (j + 1) * n + i + 1, (j + 1) * n + i)
+             for j in range(n - 1) for i in range(n - 1)]
+    mesh = bpy.data.meshes.new(name)
+    mesh.from_pydata(verts, [], faces)
+    mesh.update()
+    return mesh
+
+
 def _build_checkerboard(scene, spec: SceneSpec):
     p = spec.params
-    extent = float(p.get("extent", 4000.0))
-    mesh = bpy.data.meshes.new("SamplingLab Plane")
-    mesh.from_pydata([(-extent, -extent, 0), (extent, -extent, 0), (extent, extent, 0), (-extent, extent, 0)],
-                     [], [(0, 1, 2, 3)])
-    mesh.update()
+    mesh = _grid_plane("SamplingLab Plane", float(p.get("extent", 4000.0)))
     mesh.materials.append(_checker_material(p))
     obj = bpy.data.objects.new("Checkerboard", mesh)
     scene.collection.objects.link(obj)

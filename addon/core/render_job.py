@@ -21,7 +21,7 @@ from .decorrelation import check_mode, pixel_samples
 from .filters import check_filter
 from .registry import check_params, check_seed, method
 
-CHECKPOINT_SECONDS = 2.0
+CHECKPOINT_SECONDS = float(os.environ.get("SAMPLING_LAB_CHECKPOINT_SECONDS", "2.0"))
 MAX_SIDE = 8192
 
 

@@ -1,0 +1,161 @@
+"""The pattern core: each method's defining property, exactness, bounds, seeds, bad input."""
+
+from fractions import Fraction
+
+import numpy as np
+import pytest
+
+from addon.core import best_candidate as bc
+from addon.core.radical_inverse import radical_inverse, radical_inverse_range
+from addon.core.registry import METHODS, generate
+from addon.core.unit_interval import ONE_MINUS_EPSILON, PRIMES
+
+
+def radical_fraction(n: int, base: int, digit_op=lambda digits: digits) -> Fraction:
+    digits = []
+    while n:
+        n, d = divmod(n, base)
+        digits.append(d)
+    return sum((Fraction(d, base ** (k + 1)) for k, d in enumerate(digit_op(digits))), Fraction(0))
+
+
+def lp_digits(bits):
+    return [sum(bits[k:]) % 2 for k in range(len(bits))]  # XOR of the digits j >= k
+
+
+@pytest.mark.parametrize("name", list(METHODS))
+def test_every_method_in_unit_interval_float64_and_float32(name):
+    m = METHODS[name]
+    for dim in sorted({1, 2, min(3, m.max_dim), m.max_dim} - ({1} if name == "lp" else set())):
+        n = 3**dim if m.n_rule == "power" and dim > 2 else (16 if m.n_rule == "power" else 40)
+        if name == "best_candidate" and dim > 2:
+            n = 30
+        pts = generate(name, n, dim=dim, seed=3)
+        assert pts.shape == (n, dim) and pts.dtype == np.float64
+        assert (pts >= 0).all() and (pts < 1).all() and (pts.astype(np.float32) < 1).all()
+
+
+def test_float32_clamp_next_to_one():
+    assert np.float32(ONE_MINUS_EPSILON) < 1.0
+    assert np.float32(np.nextafter(1.0, 0.0)) == 1.0  # why the clamp exists
+    pts = generate("jitter", 4, seed=0)
+    assert pts.max() <= ONE_MINUS_EPSILON
+
+
+def test_jitter_and_semijitter_one_per_stratum_inside_subbox():
+    k = 8
+    for name, amp in (("jitter", None), ("semijitter", 0.3), ("semijitter", 1.0), ("semijitter", 0.0)):
+        params = {} if amp is None else {"amplitude": amp}
+        pts = generate(name, k * k, seed=1, **params)
+        cells = np.floor(pts * k).astype(int)
+        assert len({tuple(c) for c in cells}) == k * k
+        if amp is not None:
+            local = pts * k - cells
+            assert (np.abs(local - 0.5) <= amp / 2 + 1e-12).all()
+    assert np.allclose(generate("semijitter", 16, amplitude=0.0), generate("regular", 16))
+    pts3 = generate("jitter", 27, dim=3, seed=2)
+    assert len({tuple(c) for c in np.floor(pts3 * 3).astype(int)}) == 27
+
+
+def test_nrooks_one_per_row_and_column_in_every_dimension():
+    n = 50
+    pts = generate("nrooks", n, dim=4, seed=5)
+    for d in range(4):
+        assert sorted(np.floor(pts[:, d] * n).astype(int)) == list(range(n))
+
+
+@pytest.mark.parametrize("base", PRIMES[:10])
+def test_radical_inverse_correctly_rounded_to_2_53(base):
+    rng = np.random.default_rng(base)
+    idx = np.concatenate([rng.integers(0, 2**53, 300, dtype=np.int64), [2**53 - 1, 2**32 - 1, 2**32, 2**32 + 1,
+                                                                         base**10, base**10 - 1]])
+    got = radical_inverse(base, idx)
+    want = np.array([float(radical_fraction(int(i), base)) for i in idx])
+    assert np.array_equal(got, want) and (got < 1).all()
+    assert np.array_equal(radical_inverse_range(base, 2**40, 500), radical_inverse(base, np.arange(2**40, 2**40 + 500)))
+
+
+def test_halton_hammersley_lp_match_fraction_on_first_1000():
+    n = 1000
+    h = generate("halton", n, dim=10)
+    for d, base in enumerate(PRIMES[:10]):
+        assert np.array_equal(h[:, d], [float(radical_fraction(i, base)) for i in range(n)])
+    ham = generate("hammersley", n, dim=3)
+    assert np.array_equal(ham[:, 0], [float(Fraction(i, n)) for i in range(n)])
+    assert np.array_equal(ham[:, 1], [float(radical_fraction(i, 2)) for i in range(n)])
+    lp = generate("lp", n)
+    assert np.array_equal(lp[:, 1], [float(radical_fraction(i, 2, lp_digits)) for i in range(n)])
+
+
+def test_halton_within_4_ulp_of_scipy():
+    from scipy.stats import qmc
+
+    ours = generate("halton", 5000, dim=3)
+    ref = qmc.Halton(3, scramble=False).random(5000)
+    ulp = np.abs(ours - ref) / np.spacing(np.maximum(ours, ref).clip(1e-300))
+    assert ulp.max() <= 4
+
+
+def test_poisson_min_distance_maximal_and_errors():
+    from scipy.spatial import cKDTree
+
+    for toroidal in (True, False):
+        pts = generate("poisson", None, radius=0.03, toroidal=toroidal, seed=4)
+        tree = cKDTree(pts, boxsize=1.0 if toroidal else None)
+        d, _ = tree.query(pts, k=2)
+        assert d[:, 1].min() >= 0.03
+        probe, _ = tree.query(np.random.default_rng(0).random((200_000, 2)))
+        assert probe.max() < 0.03  # maximal: no uncovered spot
+    assert len(generate("poisson", 100, seed=1)) == 100
+    with pytest.raises(ValueError, match="radius: 0.5 lets at most"):
+        generate("poisson", 50, radius=0.5)
+    with pytest.raises(ValueError, match="radius: .* GiB"):
+        generate("poisson", None, radius=1e-5)
+    with pytest.raises(ValueError, match="radius: .* GiB"):
+        generate("poisson", None, dim=10, radius=0.01)
+    pts10 = generate("poisson", 30, dim=10, radius=0.5, seed=2)
+    d10, _ = cKDTree(pts10, boxsize=1.0).query(pts10, k=2)
+    assert d10[:, 1].min() >= 0.5
+
+
+def test_best_candidate_exact_argmax_and_prefix():
+    for toroidal in (True, False):
+        fast = bc.best_candidate(400, 2, np.random.default_rng(9), 10, toroidal)
+        naive = bc.best_candidate_naive(400, 2, np.random.default_rng(9), 10, toroidal)
+        assert np.array_equal(fast, naive)
+    long = generate("best_candidate", 300, seed=4)
+    assert np.array_equal(generate("best_candidate", 120, seed=4), long[:120])
+    assert len(generate("best_candidate", 1, seed=0)) == 1  # first sample with an empty grid
+
+
+def test_best_candidate_table_cached_and_reused():
+    t1 = bc.cached_table(200, 2, seed=11)
+    files = list(bc.cache_dir().glob("*.npy"))
+    assert files
+    assert np.array_equal(bc.cached_table(150, 2, seed=11), t1[:150])
+
+
+def test_same_seed_same_bits_other_seed_differs():
+    for name, m in METHODS.items():
+        n = 16
+        a, b = generate(name, n, seed=7), generate(name, n, seed=7)
+        assert np.array_equal(a, b)
+        if not m.deterministic and name != "regular":
+            assert not np.array_equal(a, generate(name, n, seed=8)), name
+
+
+@pytest.mark.parametrize("call, message", [
+    (lambda: generate("jitter", 15), r"n: jitter in 2-D needs n = K\^2 \(e.g. 9, 16, 25\)"),
+    (lambda: generate("random", 0), r"n: must be an integer in \[1"),
+    (lambda: generate("random", 2.5), r"n: must be an integer"),
+    (lambda: generate("nope", 4), r"method: unknown 'nope'"),
+    (lambda: generate("lp", 4, dim=3), r"dim: lp allows an integer in \[1, 2\]"),
+    (lambda: generate("halton", 4, dim=11), r"dim: halton allows an integer in \[1, 10\]"),
+    (lambda: generate("best_candidate", 4, quality=0), r"quality: best_candidate allows \[1, 1000\]"),
+    (lambda: generate("semijitter", 16, amplitude=-0.1), r"amplitude: semijitter allows \[0, 1\]"),
+    (lambda: generate("semijitter", 16, amplitude=1.5), r"amplitude: semijitter allows \[0, 1\]"),
+    (lambda: generate("halton", 4, speed=2), r"speed: not a parameter of halton"),
+])
+def test_bad_input_names_parameter_and_range(call, message):
+    with pytest.raises(ValueError, match=message):
+        call()
