@@ -9,11 +9,11 @@ import time
 
 import numpy as np
 import pytest
+from conftest import ROOT
 
 from addon.core.accumulator import Accumulator
 from addon.core.filters import FILTERS, weight_1d
 from addon.core.scene_spec import CameraSpec, SceneSpec, camera_rays, load_scene
-from conftest import ROOT
 
 CAMERAS = {
     "persp_wide_shift": (CameraSpec("PERSP", (0.3, -0.2, 5.0), (8.0, -5.0, 20.0), 40.0, 36.0, 2.0, (0.07, -0.04)),

@@ -1,0 +1,67 @@
+"""Benchmark the pattern core against scipy, side by side in one run; prints JSON.
+
+  .venv/bin/python scripts/bench_patterns.py
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import _cli
+import numpy as np
+
+from addon.core.registry import METHODS, generate
+
+
+def timed(fn, repeat=3):
+    times, result = [], None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        result = fn()
+        times.append(time.perf_counter() - t)
+    return statistics.median(times), result
+
+
+def main(args) -> int:
+    from scipy.spatial import cKDTree
+    from scipy.stats import qmc
+
+    from addon.core.poisson import hexagonal_distance
+
+    records = []
+    for dim, goal in ((2, 0.25), (10, 0.5)):
+        ours_t, ours = timed(lambda d=dim: generate("halton", 10**6, dim=d))
+        ref_t, ref = timed(lambda d=dim: qmc.Halton(d, scramble=False).random(10**6))
+        ulp = float((np.abs(ours - ref) / np.spacing(np.maximum(ours, ref).clip(1e-300))).max())
+        records.append({"case": f"halton 1e6 x {dim}-D", "ours_s": ours_t, "scipy_s": ref_t,
+                        "ratio": ours_t / ref_t, "goal_ratio": goal, "max_ulp_vs_scipy": ulp})
+
+    def coverage(points):
+        tree = cKDTree(points)
+        d, _ = tree.query(np.random.default_rng(0).random((10**6, 2)))
+        dmin = tree.query(points, k=2)[0][:, 1].min()
+        return {"points": len(points), "rho": dmin / hexagonal_distance(len(points)),
+                "uncovered_fraction": float(np.mean(d >= 0.01))}
+
+    ours_t, ours = timed(lambda: generate("poisson", None, radius=0.01, toroidal=False), repeat=3)
+    ref_t, ref = timed(lambda: qmc.PoissonDisk(d=2, radius=0.01, rng=0).fill_space(), repeat=1)
+    records.append({"case": "poisson maximal r=0.01", "ours_s": ours_t, "scipy_s": ref_t,
+                    "speedup": ref_t / ours_t, "goal_speedup": 25, "ours": coverage(ours), "scipy": coverage(ref)})
+    for n, goal in ((2560, 0.5), (16384, 10.0)) if not args.quick else ((2560, 0.5),):
+        t, pts = timed(lambda n=n: generate("best_candidate", n, seed=0), repeat=1)
+        d = cKDTree(pts, boxsize=1.0).query(pts, k=2)[0][:, 1].min()
+        records.append({"case": f"best_candidate q=10 n={n}", "ours_s": t, "goal_s": goal,
+                        "rho": d / hexagonal_distance(n)})
+    for name in ("regular", "random", "jitter", "semijitter", "nrooks", "hammersley", "lp", "sobol"):
+        n = 1000**2 if METHODS[name].n_rule == "power" else 10**6
+        t, _ = timed(lambda name=name, n=n: generate(name, n))
+        records.append({"case": f"{name} {n} x 2-D", "ours_s": t})
+    _cli.print_json(records)
+    return 0
+
+
+if __name__ == "__main__":
+    p = _cli.parser("Benchmark patterns vs scipy.", prog="bench_patterns.py")
+    p.add_argument("--quick", action="store_true", help="skip the 16384-point best candidate")
+    _cli.run(main, p)
