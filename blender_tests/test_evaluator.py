@@ -200,7 +200,7 @@ def test_killed_render_resumes_bit_identical(tmp_path):
     import OpenEXR
 
     script = str(ROOT / "scripts" / "render.py")
-    common = ["--scene", "checkerboard", "--method", "random", "--spp", "48", "--mode", "shared",
+    common = ["--scene", "checkerboard", "--method", "random", "--spp", "400", "--mode", "shared",
               "--resolution", "32x24", "--quiet"]
     env = dict(os.environ, SAMPLING_LAB_CHECKPOINT_SECONDS="0")
     full, cut = tmp_path / "full", tmp_path / "cut"
@@ -209,7 +209,6 @@ def test_killed_render_resumes_bit_identical(tmp_path):
     deadline = time.time() + 120
     while not (cut / "checkpoint.npz").exists() and time.time() < deadline and proc.poll() is None:
         time.sleep(0.01)
-    time.sleep(0.15)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert not (cut / "run.json").exists(), "the run finished before it could be killed"
