@@ -10,7 +10,12 @@ import warnings
 
 import numpy as np
 
-from .radical_inverse import gray_suffix_parity, radical_inverse_range, random_digit_permutations
+from .radical_inverse import (
+    gray_suffix_parity,
+    radical_inverse,
+    radical_inverse_range,
+    random_digit_permutations,
+)
 from .unit_interval import PRIMES
 
 
@@ -55,24 +60,25 @@ def nrooks(n, dim, rng):
 
 
 def halton(n, dim, rng, scramble=False, start=0):
-    cols = []
-    for base in PRIMES[:dim]:
+    out = np.empty((n, dim))
+    for d, base in enumerate(PRIMES[:dim]):
         perms = random_digit_permutations(base, rng) if scramble else None
-        cols.append(radical_inverse_range(base, start, n, perms))
-    return np.stack(cols, axis=1)
+        radical_inverse_range(base, start, n, perms, out=out[:, d])  # column written in place
+    return out
 
 
 def hammersley(n, dim, rng, scramble=False):
     first = np.arange(n, dtype=np.float64) / n
-    if dim == 1:
-        return first[:, None]
-    return np.concatenate([first[:, None], halton(n, dim - 1, rng, scramble=scramble)], axis=1)
+    out = np.empty((n, dim))
+    out[:, 0] = first
+    for d, base in enumerate(PRIMES[:dim - 1], start=1):
+        perms = random_digit_permutations(base, rng) if scramble else None
+        radical_inverse_range(base, 0, n, perms, out=out[:, d])
+    return out
 
 
 def lp(n, dim, rng):
     """Larcher-Pillichshammer: (i/N, LP(i)), LP = base-2 radical inverse with XOR of digits."""
-    from .radical_inverse import radical_inverse
-
     second = radical_inverse(2, gray_suffix_parity(np.arange(n, dtype=np.uint64)))
     return np.stack([np.arange(n, dtype=np.float64) / n, second], axis=1)
 

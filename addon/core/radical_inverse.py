@@ -95,7 +95,8 @@ def _reversed_integer(rem: np.ndarray, base: int, perms: np.ndarray | None) -> n
     return rev
 
 
-def radical_inverse_range(base: int, start: int, count: int, perms: np.ndarray | None = None) -> np.ndarray:
+def radical_inverse_range(base: int, start: int, count: int, perms: np.ndarray | None = None,
+                          out: np.ndarray | None = None) -> np.ndarray:
     """g_base(n) for n = start .. start+count-1; same bits as radical_inverse, several times faster.
 
     n = hi*S + lo with S the first block's table size: rev(n) = T0[lo] + R(hi), an outer sum of two
@@ -106,14 +107,18 @@ def radical_inverse_range(base: int, start: int, count: int, perms: np.ndarray |
     if start < 0 or count < 0:
         raise ValueError("start, count: must be >= 0")
     if start + count > limit:
-        return radical_inverse(base, np.arange(start, start + count, dtype=np.uint64), perms)
+        values = radical_inverse(base, np.arange(start, start + count, dtype=np.uint64), perms)
+        if out is None:
+            return values
+        out[...] = values
+        return out
     t0 = _block_tables(base, total, perms)[0]
     size = len(t0)
     hi = np.arange(start // size, (start + count - 1) // size + 1, dtype=np.int64)
     high_part = (_reversed_integer(hi * size, base, perms) - t0[0]).astype(np.float64)
     grid = np.add.outer(high_part, t0.astype(np.float64)).ravel()
     offset = start - int(hi[0]) * size
-    return grid[offset:offset + count] / float(limit)
+    return np.divide(grid[offset:offset + count], float(limit), out=out)
 
 
 def _exact_python(value: int, base: int, perms: np.ndarray | None) -> float:

@@ -10,4 +10,7 @@ PRIMES = (2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37, 41, 43, 47, 53, 59, 61, 67
 
 def clamp_unit(x: np.ndarray) -> np.ndarray:
     """Clamp in place to [0, ONE_MINUS_EPSILON] and return x (float64)."""
-    return np.clip(x, 0.0, ONE_MINUS_EPSILON, out=x)
+    np.minimum(x, ONE_MINUS_EPSILON, out=x)
+    if x.size and x.min() < 0.0:  # no method produces negatives; keep the guarantee cheap
+        np.maximum(x, 0.0, out=x)
+    return x
