@@ -16,7 +16,7 @@ import numpy as np
 
 MEMORY_LIMIT_BYTES = 2 * 1024**3
 MAX_SUBDIVISION_LEVELS = 40
-DART_ROUNDS = 4
+DART_ROUNDS = 3
 
 
 def hexagonal_distance(n: int) -> float:
@@ -89,51 +89,51 @@ def _wrap(d: np.ndarray, toroidal: bool) -> np.ndarray:
     return d - np.round(d) if toroidal else d
 
 
+_OFFSETS = np.array([(di, dj) for di in range(-2, 3) for dj in range(-2, 3)])
+
+
 class _Grid:
-    """Cells of side 1/G < r/sqrt(2): each holds at most one point (NaN when empty)."""
+    """Cells of side 1/G < r/sqrt(2): each holds at most one point (NaN when empty).
+
+    The arrays carry a 2-cell NaN border so that the 5x5 neighbourhood of any cell is one
+    gather; on the torus the neighbour indices wrap instead.
+    """
 
     def __init__(self, radius: float, toroidal: bool):
         g = int(math.floor(math.sqrt(2.0) / radius)) + 1
         if toroidal:
             g = max(3, 3 * math.ceil(g / 3))  # phase groups stay 3 cells apart across the seam
         self.g, self.cell, self.r, self.toroidal = g, 1.0 / g, radius, toroidal
-        self.px = np.full((g, g), np.nan)
-        self.py = np.full((g, g), np.nan)
+        self.px = np.full((g + 4, g + 4), np.nan)
+        self.py = np.full((g + 4, g + 4), np.nan)
         self.order: list[np.ndarray] = []
 
+    def empty(self, ci, cj) -> np.ndarray:
+        return np.isnan(self.px[ci + 2, cj + 2])
+
     def neighbours(self, ci: np.ndarray, cj: np.ndarray):
-        """Yield (px, py) of every 5x5 neighbour cell's point (NaN where empty or outside)."""
-        g = self.g
-        for di in range(-2, 3):
-            for dj in range(-2, 3):
-                ni, nj = ci + di, cj + dj
-                if self.toroidal:
-                    ni, nj = ni % g, nj % g
-                    yield self.px[ni, nj], self.py[ni, nj]
-                else:
-                    ok = (ni >= 0) & (ni < g) & (nj >= 0) & (nj < g)
-                    ni, nj = np.clip(ni, 0, g - 1), np.clip(nj, 0, g - 1)
-                    yield np.where(ok, self.px[ni, nj], np.nan), np.where(ok, self.py[ni, nj], np.nan)
+        """(px, py) of the points in the 5x5 neighbour cells, each (M, 25), NaN where none."""
+        stride = self.g + 4
+        if self.toroidal:
+            ni = (ci[:, None] + _OFFSETS[None, :, 0]) % self.g
+            nj = (cj[:, None] + _OFFSETS[None, :, 1]) % self.g
+            flat = (ni + 2) * stride + (nj + 2)
+        else:
+            flat = ((ci + 2) * stride + (cj + 2))[:, None] + (_OFFSETS[:, 0] * stride + _OFFSETS[:, 1])[None, :]
+        return self.px.ravel().take(flat), self.py.ravel().take(flat)
 
     def conflicts(self, ci, cj, x, y) -> np.ndarray:
-        bad = np.zeros(x.shape, dtype=bool)
-        r2 = self.r * self.r
-        for px, py in self.neighbours(ci, cj):
-            dx, dy = _wrap(x - px, self.toroidal), _wrap(y - py, self.toroidal)
-            bad |= dx * dx + dy * dy < r2  # NaN compares False
-        return bad
+        px, py = self.neighbours(ci, cj)
+        dx, dy = _wrap(x[:, None] - px, self.toroidal), _wrap(y[:, None] - py, self.toroidal)
+        return (dx * dx + dy * dy < self.r * self.r).any(axis=1)  # NaN compares False
 
     def covered(self, ci, cj, x0, y0, size) -> np.ndarray:
         """Squares [x0, x0+size) x [y0, y0+size) lying wholly inside one existing disk."""
         half = size / 2.0
-        cx, cy = x0 + half, y0 + half
-        inside = np.zeros(cx.shape, dtype=bool)
-        r2 = self.r * self.r
-        for px, py in self.neighbours(ci, cj):
-            fx = np.abs(_wrap(cx - px, self.toroidal)) + half
-            fy = np.abs(_wrap(cy - py, self.toroidal)) + half
-            inside |= fx * fx + fy * fy < r2
-        return inside
+        px, py = self.neighbours(ci, cj)
+        fx = np.abs(_wrap((x0 + half)[:, None] - px, self.toroidal)) + half
+        fy = np.abs(_wrap((y0 + half)[:, None] - py, self.toroidal)) + half
+        return (fx * fx + fy * fy < self.r * self.r).any(axis=1)
 
     def throw(self, ci, cj, x, y, rng) -> np.ndarray:
         """Accept darts (one per distinct cell) group by group; return the accepted mask."""
@@ -145,8 +145,8 @@ class _Grid:
                     continue
                 ok = ~self.conflicts(ci[sel], cj[sel], x[sel], y[sel])
                 take = rng.permutation(sel[ok])
-                self.px[ci[take], cj[take]] = x[take]
-                self.py[ci[take], cj[take]] = y[take]
+                self.px[ci[take] + 2, cj[take] + 2] = x[take]
+                self.py[ci[take] + 2, cj[take] + 2] = y[take]
                 self.order.append(np.stack([x[take], y[take]], axis=1))
                 accepted[take] = True
         return accepted
@@ -160,7 +160,9 @@ def _maximal_2d(radius: float, rng: np.random.Generator, toroidal: bool) -> np.n
         u = rng.random((2, ci.size))
         accepted = grid.throw(ci, cj, (ci + u[0]) * c, (cj + u[1]) * c, rng)
         ci, cj = ci[~accepted], cj[~accepted]
-    # Fragments of still-empty cells: (cell i, cell j, x0, y0) at a common size per level.
+        still_open = ~grid.covered(ci, cj, ci * c, cj * c, c)  # a covered cell can never take a point
+        ci, cj = ci[still_open], cj[still_open]
+    # Fragments of still-open cells: (cell i, cell j, x0, y0) at a common size per level.
     x0, y0, size = ci * c, cj * c, c
     for _ in range(MAX_SUBDIVISION_LEVELS):
         if ci.size == 0:
@@ -172,7 +174,7 @@ def _maximal_2d(radius: float, rng: np.random.Generator, toroidal: bool) -> np.n
         if not toroidal:
             inside = (x0 < 1.0) & (y0 < 1.0)
             ci, cj, x0, y0 = ci[inside], cj[inside], x0[inside], y0[inside]
-        keep = np.isnan(grid.px[ci, cj]) & ~grid.covered(ci, cj, x0, y0, size)
+        keep = grid.empty(ci, cj) & ~grid.covered(ci, cj, x0, y0, size)
         ci, cj, x0, y0 = ci[keep], cj[keep], x0[keep], y0[keep]
         if ci.size == 0:
             break
@@ -185,7 +187,7 @@ def _maximal_2d(radius: float, rng: np.random.Generator, toroidal: bool) -> np.n
         xs = np.minimum(x0[chosen] + u[0] * size, 1.0 - 1e-16) if not toroidal else x0[chosen] + u[0] * size
         ys = np.minimum(y0[chosen] + u[1] * size, 1.0 - 1e-16) if not toroidal else y0[chosen] + u[1] * size
         grid.throw(ci[chosen], cj[chosen], xs, ys, rng)
-        filled = ~np.isnan(grid.px[ci, cj])
+        filled = ~grid.empty(ci, cj)
         ci, cj, x0, y0 = ci[~filled], cj[~filled], x0[~filled], y0[~filled]
     points = np.concatenate(grid.order) if grid.order else np.zeros((0, 2))
     return np.mod(points, 1.0)
