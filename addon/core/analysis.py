@@ -1,0 +1,171 @@
+"""Numbers that describe a point set: discrepancy, spacing, coverage and spectrum.
+
+Every function returns plain numbers (and the periodogram also an image array for boards).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .poisson import hexagonal_distance
+
+L2_CHUNK_ELEMENTS = 1 << 24  # pairs x dims held at once by the Warnock double sum
+
+
+def _check_points(points: np.ndarray, dim: int | None = None) -> np.ndarray:
+    x = np.asarray(points, dtype=np.float64)
+    if x.ndim != 2 or len(x) == 0:
+        raise ValueError(f"points: expected a non-empty (N, dim) array, got shape {x.shape}")
+    if dim is not None and x.shape[1] != dim:
+        raise ValueError(f"points: this measure is {dim}-D only, got {x.shape[1]}-D")
+    if not ((x >= 0) & (x <= 1)).all():
+        raise ValueError("points: coordinates must lie in [0, 1]")
+    return x
+
+
+def l2_star_discrepancy(points) -> float:
+    """Warnock's closed form, the double sum taken in row chunks (memory O(chunk), not O(N^2))."""
+    x = _check_points(points)
+    n, d = x.shape
+    first = 3.0**-d
+    # The three terms nearly cancel for good sets: sum exactly (fsum) to keep ~1e-15 relative.
+    second = 2.0 ** (1 - d) / n * math.fsum(np.prod(1.0 - x * x, axis=1))
+    rows = max(1, L2_CHUNK_ELEMENTS // (n * d))
+    parts = []
+    for start in range(0, n, rows):
+        block = x[start:start + rows]
+        parts.extend(np.prod(1.0 - np.maximum(block[:, None, :], x[None, :, :]), axis=2).sum(axis=1))
+    third = math.fsum(parts) / (n * n)
+    return math.sqrt(max(0.0, math.fsum([first, -second, third])))
+
+
+MAX_STAR_POINTS = 4096
+
+
+def star_discrepancy_2d(points) -> float:
+    """Exact D* = sup over anchored boxes |count/N - area|, over all critical corners.
+
+    Corners lie at point coordinates (or 1); closed boxes bound count/N - area from above,
+    open boxes bound area - count/N. A 2-D cumulative count table makes it O(N^2).
+    """
+    x = _check_points(points, 2)
+    n = len(x)
+    if n > MAX_STAR_POINTS:
+        raise ValueError(f"points: exact star discrepancy allows N <= {MAX_STAR_POINTS}, got {n}")
+    xs = np.unique(np.append(x[:, 0], 1.0))
+    ys = np.unique(np.append(x[:, 1], 1.0))
+    rx = np.searchsorted(xs, x[:, 0])
+    ry = np.searchsorted(ys, x[:, 1])
+    hist = np.zeros((len(xs), len(ys)), dtype=np.int64)
+    np.add.at(hist, (rx, ry), 1)
+    closed = hist.cumsum(0).cumsum(1)  # points with x <= xs[a] and y <= ys[b]
+    area = np.outer(xs, ys)
+    over = (closed / n - area).max()
+    open_count = np.zeros_like(closed)
+    open_count[1:, 1:] = closed[:-1, :-1]  # points with x < xs[a] and y < ys[b]
+    under = (area - open_count / n).max()
+    return float(max(over, under))
+
+
+def min_distance(points, toroidal: bool = False) -> float:
+    from scipy.spatial import cKDTree
+
+    x = _check_points(points)
+    if len(x) < 2:
+        return math.inf
+    tree = cKDTree(np.mod(x, 1.0) if toroidal else x, boxsize=1.0 if toroidal else None)
+    d, _ = tree.query(np.mod(x, 1.0) if toroidal else x, k=2)
+    return float(d[:, 1].min())
+
+
+def normalized_radius(points, toroidal: bool = False) -> float:
+    """rho = d_min / d_hex (2-D): about 0.72-0.79 for good blue noise, 1 for a hexagonal lattice."""
+    x = _check_points(points, 2)
+    return min_distance(x, toroidal) / hexagonal_distance(len(x))
+
+
+def coverage_radius(points, toroidal: bool = False) -> float:
+    """Radius of the largest empty circle centred in the unit square (2-D).
+
+    Candidates are circumcentres of the Delaunay triangles of the points together with
+    their periodic copies (torus) or their mirror images across the square's sides, which
+    makes the Voronoi vertices on the boundary and the corners circumcentres too.
+    """
+    from scipy.spatial import Delaunay, cKDTree
+
+    x = _check_points(points, 2)
+    copies = []
+    for a in (-1, 0, 1):
+        for b in (-1, 0, 1):
+            if toroidal:
+                copies.append(x + (a, b))
+            else:
+                cx = x[:, 0] if a == 0 else (-x[:, 0] if a < 0 else 2.0 - x[:, 0])
+                cy = x[:, 1] if b == 0 else (-x[:, 1] if b < 0 else 2.0 - x[:, 1])
+                copies.append(np.stack([cx, cy], axis=1))
+    cloud = np.unique(np.concatenate(copies), axis=0)
+    tri = Delaunay(cloud)
+    p = cloud[tri.simplices]  # (T, 3, 2)
+    a, b, c = p[:, 0], p[:, 1], p[:, 2]
+    d = 2 * (a[:, 0] * (b[:, 1] - c[:, 1]) + b[:, 0] * (c[:, 1] - a[:, 1]) + c[:, 0] * (a[:, 1] - b[:, 1]))
+    ok = np.abs(d) > 1e-300
+    a2, b2, c2 = (a * a).sum(1), (b * b).sum(1), (c * c).sum(1)
+    ux = (a2 * (b[:, 1] - c[:, 1]) + b2 * (c[:, 1] - a[:, 1]) + c2 * (a[:, 1] - b[:, 1]))[ok] / d[ok]
+    uy = (a2 * (c[:, 0] - b[:, 0]) + b2 * (a[:, 0] - c[:, 0]) + c2 * (b[:, 0] - a[:, 0]))[ok] / d[ok]
+    centres = np.stack([ux, uy], axis=1)
+    eps = 1e-12
+    inside = ((centres >= -eps) & (centres <= 1 + eps)).all(axis=1)
+    centres = np.clip(centres[inside], 0.0, 1.0)
+    tree = cKDTree(x, boxsize=1.0 + 1e-12 if toroidal else None)
+    dist, _ = tree.query(np.mod(centres, 1.0) if toroidal else centres)
+    return float(dist.max())
+
+
+MAX_PERIODOGRAM_WORK = 4e9  # (2K+1)^2 * N complex products
+
+
+def periodogram(points, k_max: int = 32) -> dict:
+    """P(k) = |sum_j exp(-2 pi i k.x_j)|^2 / N on the integer grid |kx|, |ky| <= k_max (2-D).
+
+    Returns the image (2K+1, 2K+1) with k = 0 in the centre (DC set to 0 for display), the
+    radial average per integer |k|, and the anisotropy per ring in dB (10 log10 var/mean^2).
+    """
+    x = _check_points(points, 2)
+    n = len(x)
+    if not isinstance(k_max, int) or not 1 <= k_max <= 512:
+        raise ValueError(f"k_max: must be an integer in [1, 512], got {k_max!r}")
+    if (2 * k_max + 1) ** 2 * n > MAX_PERIODOGRAM_WORK:
+        raise ValueError(f"k_max: {k_max} with N = {n} exceeds {MAX_PERIODOGRAM_WORK:.0e} products; lower k_max")
+    k = np.arange(-k_max, k_max + 1)
+    ex = np.exp(-2j * np.pi * np.outer(k, x[:, 0]))
+    ey = np.exp(-2j * np.pi * np.outer(k, x[:, 1]))
+    power = np.abs(ey @ ex.T) ** 2 / n  # rows ky (top = -K), columns kx
+    image = power.copy()
+    image[k_max, k_max] = 0.0
+    radius = np.rint(np.hypot(*np.meshgrid(k, k))).astype(int)
+    rings = np.arange(1, k_max + 1)
+    radial, anisotropy = [], []
+    for r in rings:
+        ring = power[radius == r]
+        mean = ring.mean()
+        radial.append(float(mean))
+        anisotropy.append(float(10 * np.log10(ring.var() / mean**2)) if mean > 0 and ring.var() > 0 else -np.inf)
+    return {"image": image, "frequencies": rings.tolist(), "radial_mean": radial, "anisotropy_db": anisotropy}
+
+
+def analyze(points, toroidal: bool = False) -> dict:
+    """All measures that apply to the point set's dimension, as JSON-ready numbers."""
+    x = _check_points(points)
+    out = {"n": len(x), "dim": x.shape[1], "l2_star_discrepancy": l2_star_discrepancy(x),
+           "min_distance": min_distance(x, toroidal)}
+    if x.shape[1] == 2:
+        out["rho"] = normalized_radius(x, toroidal)
+        out["coverage_radius"] = coverage_radius(x, toroidal)
+        if len(x) <= MAX_STAR_POINTS:
+            out["star_discrepancy"] = star_discrepancy_2d(x)
+        spec = periodogram(x, 16)
+        out["periodogram_radial_mean"] = spec["radial_mean"]
+        out["periodogram_anisotropy_db"] = spec["anisotropy_db"]
+    return out
