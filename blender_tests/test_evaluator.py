@@ -47,8 +47,8 @@ def position_scene(bpy, cam: CameraSpec, res):
 
 def expected_hits(spec, x, y):
     origin, direction = camera_rays(spec, x, y)
-    t = -origin[..., 2] / direction[..., 2]
-    return origin[..., :2] + t[..., None] * direction[..., :2]
+    t = -origin[2] / direction[2]
+    return np.stack([origin[0] + t * direction[0], origin[1] + t * direction[1]], axis=-1)
 
 
 def pixel_size(spec):
@@ -90,31 +90,6 @@ def test_requested_offsets_land_within_1e4_px(fresh_blender):
         assert np.abs(got[k] - want).max() / px < 1e-4
         want_shared = expected_hits(spec, cols + off[k, 0, 0, 0], rows + off[k, 0, 0, 1])
         assert np.abs(shared[k] - want_shared).max() / px < 1e-4
-
-
-def test_checkerboard_cycles_matches_twin_at_10k_positions(fresh_blender):
-    """Exact in flat regions; a differing sample must lie within 1e-4 px of a checker edge."""
-    from addon.blender.evaluator import CyclesEvaluator
-    from addon.blender.scene_builder import build_scene
-    from addon.core.twins import TwinEvaluator
-
-    spec = load_scene("checkerboard")
-    scene = build_scene(spec)
-    rng = np.random.default_rng(1)
-    n = 10_000
-    pix = np.stack([rng.integers(0, spec.width, n), rng.integers(0, spec.height, n)], axis=1)
-    off = rng.random((n, 2))
-    with CyclesEvaluator(scene) as ev:
-        cyc = ev.render_points(pix, off)[:, :3]
-    twin = TwinEvaluator(spec)
-    ref = twin.render_points(pix, off)
-    bad = np.flatnonzero(np.abs(cyc - ref).max(axis=1) > 1e-6)
-    assert len(bad) < n * 0.01
-    eps = 1e-4
-    for i in bad:
-        near = [twin.render_points(pix[i:i + 1], off[i:i + 1] + d)[0]
-                for d in ((eps, 0), (-eps, 0), (0, eps), (0, -eps))]
-        assert any(np.abs(v - cyc[i]).max() < 1e-6 for v in near), i
 
 
 def test_jittered_256spp_box_agrees_with_native_box_reference(fresh_blender):

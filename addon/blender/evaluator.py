@@ -165,8 +165,9 @@ class CyclesEvaluator:
         path = self.scratch / f"pass_{self.counter}.exr"
         sc.render.filepath = str(path)
         t = time.perf_counter()
-        with quiet_stdout():
-            bpy.ops.render.render(write_still=True, scene=sc.name)
+        # render(scene=...) would copy the context scene's frame onto ours: make ours the context.
+        with quiet_stdout(), bpy.context.temp_override(scene=sc):
+            bpy.ops.render.render(write_still=True)
         self.timing["cycles"] += time.perf_counter() - t
         t = time.perf_counter()
         pixels, _ = read_exr(path)

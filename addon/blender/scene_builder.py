@@ -33,54 +33,194 @@ def _math(nt, op, a, b=None):
     return node.outputs[0]
 
 
-def _checker_material(p: dict):
-    mat, nt, emission = _emission_material("SamplingLab Checker")
-    geo = nt.nodes.new("ShaderNodeNewGeometry")
+def _position(nt, space: str = "world"):
+    """(x, y, z) sockets of the shading point: world position or object-space coordinates."""
+    if space == "world":
+        source = nt.nodes.new("ShaderNodeNewGeometry").outputs["Position"]
+    else:
+        source = nt.nodes.new("ShaderNodeTexCoord").outputs["Object"]
     sep = nt.nodes.new("ShaderNodeSeparateXYZ")
-    nt.links.new(geo.outputs["Position"], sep.inputs[0])
-    s = float(p.get("square", 0.5))
-    fx = _math(nt, "FLOOR", _math(nt, "DIVIDE", sep.outputs[0], s))
-    fy = _math(nt, "FLOOR", _math(nt, "DIVIDE", sep.outputs[1], s))
-    parity = _math(nt, "FLOORED_MODULO", _math(nt, "ADD", fx, fy), 2.0)
-    mix = nt.nodes.new("ShaderNodeMix")
-    mix.data_type = "RGBA"
-    mix.inputs["A"].default_value = (*p["color_a"], 1.0)
-    mix.inputs["B"].default_value = (*p["color_b"], 1.0)
-    nt.links.new(parity, mix.inputs["Factor"])
-    nt.links.new(mix.outputs["Result"], emission.inputs["Color"])
+    nt.links.new(source, sep.inputs[0])
+    return sep.outputs[0], sep.outputs[1], sep.outputs[2]
+
+
+def _mix(nt, factor, a, b):
+    """Colour a where factor = 0, b where factor = 1."""
+    node = nt.nodes.new("ShaderNodeMix")
+    node.data_type = "RGBA"
+    for socket, value in (("A", a), ("B", b)):
+        if isinstance(value, (list, tuple)):
+            node.inputs[socket].default_value = (*value, 1.0)
+        else:
+            nt.links.new(value, node.inputs[socket])
+    nt.links.new(factor, node.inputs["Factor"])
+    return node.outputs["Result"]
+
+
+def _linear(nt, a, x, b, y):
+    """a*x + b*y for constants a, b and sockets x, y."""
+    return _math(nt, "ADD", _math(nt, "MULTIPLY", x, a), _math(nt, "MULTIPLY", y, b))
+
+
+def _material(name: str, colour_of):
+    """An emission material whose colour socket colour_of(node_tree) builds."""
+    mat, nt, emission = _emission_material(name)
+    nt.links.new(colour_of(nt), emission.inputs["Color"])
     return mat
 
 
-def _plane_coordinates(extent: float) -> list[float]:
-    """Grid lines: 0.5 apart up to 16, then doubling. Small triangles near the camera keep
-    Cycles' float32 hit positions exact to ~2e-6 (one huge quad would give ~2e-4)."""
-    near = [0.5 * i for i in range(33)]
-    far = [32.0 * 2**i for i in range(int(math.log2(max(extent, 32.0) / 32.0)) + 1)]
-    pos = sorted({v for v in near + far if v < extent} | {extent})
-    return sorted({-v for v in pos} | set(pos))
+def _checker_colour(p):
+    def build(nt):
+        x, y, _ = _position(nt)
+        s = float(p.get("square", 0.5))
+        fx = _math(nt, "FLOOR", _math(nt, "DIVIDE", x, s))
+        fy = _math(nt, "FLOOR", _math(nt, "DIVIDE", y, s))
+        parity = _math(nt, "FLOORED_MODULO", _math(nt, "ADD", fx, fy), 2.0)
+        return _mix(nt, parity, p["color_a"], p["color_b"])
+    return build
 
 
-def _grid_plane(name: str, extent: float):
-    coords = _plane_coordinates(extent)
-    n = len(coords)
-    verts = [(x, y, 0.0) for y in coords for x in coords]
+def _fence_colour(p):
+    def build(nt):
+        x, _, _ = _position(nt)
+        plank = _math(nt, "LESS_THAN", _math(nt, "FRACT", _math(nt, "DIVIDE", x, p["period"])), p["plank"])
+        return _mix(nt, plank, p["background"], p["plank_color"])
+    return build
+
+
+def _moire_colour(p):
+    def build(nt):
+        x, y, _ = _position(nt)
+        a = math.radians(p["angle_deg"])
+        u = _linear(nt, math.cos(a), x, math.sin(a), y)
+        v = _linear(nt, -math.sin(a), x, math.cos(a), y)
+        fw = p["width"] / p["period"]
+        lines = [_math(nt, "LESS_THAN", _math(nt, "FRACT", _math(nt, "DIVIDE", w, p["period"])), fw) for w in (u, v)]
+        return _mix(nt, _math(nt, "MAXIMUM", *lines), p["background"], p["line_color"])
+    return build
+
+
+def _edge_colour(p):
+    from ..core.twins import _edge_geometry
+
+    def build(nt):
+        x, y, _ = _position(nt)
+        (enx, eny, ec), lines = _edge_geometry(p)
+        colour = _mix(nt, _math(nt, "LESS_THAN", _linear(nt, enx, x, eny, y), ec), p["light"], p["dark"])
+        for (ax, ay, ac), (bx, by, bc) in lines:
+            inside = _math(nt, "MULTIPLY", _math(nt, "LESS_THAN", _linear(nt, ax, x, ay, y), ac),
+                           _math(nt, "LESS_THAN", _linear(nt, bx, x, by, y), bc))
+            colour = _mix(nt, inside, colour, p["line_color"])
+        return colour
+    return build
+
+
+def _zone_plate_colour(p):
+    def build(nt):
+        x, y, _ = _position(nt)
+        cx, cy = p["centre"]
+        dx, dy = _math(nt, "SUBTRACT", x, cx), _math(nt, "SUBTRACT", y, cy)
+        r2 = _math(nt, "ADD", _math(nt, "MULTIPLY", dx, dx), _math(nt, "MULTIPLY", dy, dy))
+        s = _math(nt, "MULTIPLY_ADD", _math(nt, "COSINE", _math(nt, "MULTIPLY", r2, p["k"])), 0.5)
+        s.node.inputs[2].default_value = 0.5
+        return _mix(nt, s, p["low"], p["high"])
+    return build
+
+
+def _wheel_colour(p):
+    def build(nt):
+        x, y, _ = _position(nt, "object")
+        angle = _math(nt, "ARCTAN2", y, x)
+        spoke = _math(nt, "LESS_THAN", _math(nt, "FRACT", _math(nt, "MULTIPLY", angle, p["spokes"] / (2 * math.pi))),
+                      p["spoke_fraction"])
+        r = _math(nt, "SQRT", _math(nt, "ADD", _math(nt, "MULTIPLY", x, x), _math(nt, "MULTIPLY", y, y)))
+        on = _math(nt, "MULTIPLY", _math(nt, "LESS_THAN", r, p["radius"]),
+                   _math(nt, "MAXIMUM", spoke, _math(nt, "LESS_THAN", r, p["hub"])))
+        return _mix(nt, on, p["background"], p["spoke_color"])
+    return build
+
+
+def _graded(lo: float, hi: float) -> list[float]:
+    """Grid lines in [lo, hi]: 0.5 apart within 16 of the origin, then doubling. Small
+    triangles near the camera keep Cycles' float32 hit positions exact to ~2e-6."""
+    steps = [0.5 * i for i in range(33)] + [32.0 * 2**i for i in range(20)]
+    values = {v for s in steps for v in (s, -s) if lo < v < hi}
+    return sorted(values | {lo, hi})
+
+
+def _grid_mesh(name: str, us: list[float], vs: list[float], to_xyz):
+    n = len(us)
+    verts = [to_xyz(u, v) for v in vs for u in us]
     faces = [(j * n + i, j * n + i + 1, (j + 1) * n + i + 1, (j + 1) * n + i)
-             for j in range(n - 1) for i in range(n - 1)]
+             for j in range(len(vs) - 1) for i in range(n - 1)]
     mesh = bpy.data.meshes.new(name)
     mesh.from_pydata(verts, [], faces)
     mesh.update()
     return mesh
 
 
-def _build_checkerboard(scene, spec: SceneSpec):
-    p = spec.params
-    mesh = _grid_plane("SamplingLab Plane", float(p.get("extent", 4000.0)))
-    mesh.materials.append(_checker_material(p))
-    obj = bpy.data.objects.new("Checkerboard", mesh)
+def _add_object(scene, name, mesh, material):
+    mesh.materials.append(material)
+    obj = bpy.data.objects.new(name, mesh)
     scene.collection.objects.link(obj)
+    return obj
 
 
-BUILDERS = {"checkerboard": _build_checkerboard}
+def _ground(scene, name, extent, colour_of):
+    coords = _graded(-extent, extent)
+    mesh = _grid_mesh(f"SamplingLab {name}", coords, coords, lambda u, v: (u, v, 0.0))
+    return _add_object(scene, name, mesh, _material(f"SamplingLab {name}", colour_of))
+
+
+def _build_checkerboard(scene, spec: SceneSpec):
+    _ground(scene, "Checkerboard", float(spec.params.get("extent", 4000.0)), _checker_colour(spec.params))
+
+
+def _build_fence(scene, spec: SceneSpec):
+    p = spec.params
+    mesh = _grid_mesh("SamplingLab Fence", _graded(-p["length"] / 20, p["length"]), _graded(0.0, p["height"]),
+                      lambda u, v: (u, 0.0, v))
+    _add_object(scene, "Fence", mesh, _material("SamplingLab Fence", _fence_colour(p)))
+
+
+def _top_down_builder(colour):
+    def build(scene, spec: SceneSpec):
+        extent = spec.camera.ortho_scale  # twice what the camera sees
+        _ground(scene, spec.kind, extent, colour(spec.params))
+    return build
+
+
+def _frame_driver(obj, path, index, expression):
+    fcurve = obj.driver_add(path, index)
+    fcurve.driver.type = "SCRIPTED"
+    fcurve.driver.expression = expression  # a simple expression: no Python, subframes included
+    return fcurve
+
+
+def _build_wagon_wheel(scene, spec: SceneSpec):
+    p = spec.params
+    r = p["radius"] * 1.05
+    coords = _graded(-r, r)
+    mesh = _grid_mesh("SamplingLab Wheel", coords, coords, lambda u, v: (u, v, 0.0))
+    wheel = _add_object(scene, "Wheel", mesh, _material("SamplingLab Wheel", _wheel_colour(p)))
+    _frame_driver(wheel, "rotation_euler", 2, f"frame*{p['radians_per_frame']!r}")
+
+
+def _build_small_objects(scene, spec: SceneSpec):
+    p = spec.params
+    colour = p["object_color"]
+    material = _material("SamplingLab Small", lambda nt: _mix(nt, _math(nt, "ADD", 1.0, 0.0), colour, colour))
+    for i, (cx, cy, w, h, vx, vy) in enumerate(p["rectangles"]):
+        mesh = _grid_mesh(f"SamplingLab Small {i}", [-w / 2, w / 2], [-h / 2, h / 2], lambda u, v: (u, v, 0.0))
+        obj = _add_object(scene, f"Small {i}", mesh, material)
+        _frame_driver(obj, "location", 0, f"{cx!r}+{vx!r}*frame")
+        _frame_driver(obj, "location", 1, f"{cy!r}+{vy!r}*frame")
+
+
+BUILDERS = {"checkerboard": _build_checkerboard, "fence": _build_fence,
+            "moire": _top_down_builder(_moire_colour), "edge": _top_down_builder(_edge_colour),
+            "zone_plate": _top_down_builder(_zone_plate_colour), "wagon_wheel": _build_wagon_wheel,
+            "small_objects": _build_small_objects}
 
 
 def _world(scene, colour):
@@ -127,5 +267,6 @@ def build_scene(name_or_spec, scene=None):
     _world(scene, spec.params.get("background", (0.0, 0.0, 0.0)))
     _camera(scene, spec)
     BUILDERS[spec.kind](scene, spec)
+    scene.frame_set(spec.frame)
     scene["sampling_lab_scene"] = spec.name
     return scene

@@ -79,27 +79,24 @@ def euler_xyz_matrix(deg) -> np.ndarray:
 
 
 def camera_rays(spec: SceneSpec, x: np.ndarray, y: np.ndarray):
-    """World-space ray origins and directions for film positions (pixels; x right, y down).
+    """World-space ray origins and directions for film positions (pixels; x right, y down),
+    each a tuple of three arrays (x, y, z components; no stacking keeps it fast).
 
     Sensor fit AUTO and square pixels, as every scene file uses (the Cycles path handles any).
     """
     cam = spec.camera
     w, h = spec.width, spec.height
     m = max(w, h)
-    yu = h - y  # y up
-    if cam.type == "ORTHO":
-        half = cam.ortho_scale / 2.0
-        px = ((2 * x - w) / m + 2 * cam.shift[0]) * half
-        py = ((2 * yu - h) / m + 2 * cam.shift[1]) * half
-        local_o = np.stack([px, py, np.zeros_like(px)], axis=-1)
-        local_d = np.broadcast_to(np.array([0.0, 0.0, -1.0]), local_o.shape)
-    else:
-        t = cam.sensor_width / (2.0 * cam.lens)
-        dx = ((2 * x - w) / m + 2 * cam.shift[0]) * t
-        dy = ((2 * yu - h) / m + 2 * cam.shift[1]) * t
-        local_d = np.stack([dx, dy, -np.ones_like(dx)], axis=-1)
-        local_o = np.zeros_like(local_d)
     rot = euler_xyz_matrix(cam.rotation_deg)
-    origin = local_o @ rot.T + np.asarray(cam.location, dtype=np.float64)
-    direction = local_d @ rot.T
+    loc = np.asarray(cam.location, dtype=np.float64)
+    half = cam.ortho_scale / 2.0 if cam.type == "ORTHO" else cam.sensor_width / (2.0 * cam.lens)
+    # Film position -> camera-space (u, v), linear in x and y.
+    u = (2.0 * half / m) * x + (2 * cam.shift[0] - w / m) * half
+    v = (-2.0 * half / m) * y + (h / m + 2 * cam.shift[1]) * half
+    if cam.type == "ORTHO":
+        origin = tuple(loc[i] + rot[i, 0] * u + rot[i, 1] * v for i in range(3))
+        direction = tuple(np.broadcast_to(-rot[i, 2], np.shape(u)) for i in range(3))
+    else:
+        origin = tuple(np.broadcast_to(loc[i], np.shape(u)) for i in range(3))
+        direction = tuple(rot[i, 0] * u + rot[i, 1] * v - rot[i, 2] for i in range(3))
     return origin, direction

@@ -1,0 +1,36 @@
+"""Build an alias scene from scenes/NAME.toml and save it as a .blend for inspection.
+
+  .venv/bin/python scripts/scene.py checkerboard --out out/checkerboard.blend
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import _cli
+
+
+def main(args) -> int:
+    from addon.core.scene_spec import load_scene
+
+    spec = load_scene(args.name)  # validates the name before Blender starts
+    out = Path(args.out)
+    if out.suffix != ".blend":
+        raise _cli.UsageError(f"--out: must end in .blend, got {out.name}")
+    out.parent.mkdir(parents=True, exist_ok=True)
+    import bpy
+
+    from addon.blender.scene_builder import build_scene
+
+    bpy.ops.wm.read_homefile(use_empty=True)
+    scene = build_scene(spec, bpy.context.scene)
+    bpy.ops.wm.save_as_mainfile(filepath=str(out.resolve()), check_existing=False)
+    print(f"{spec.name} -> {out} (scene {scene.name!r})")
+    return 0
+
+
+if __name__ == "__main__":
+    p = _cli.parser("Build an alias scene and save it as a .blend.", prog="scene.py")
+    p.add_argument("name", help="scene name from scenes/ or a .toml file")
+    p.add_argument("--out", required=True)
+    _cli.run(main, p)
