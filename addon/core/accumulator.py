@@ -44,30 +44,44 @@ class Accumulator:
 
     def add_pass(self, offsets: np.ndarray, values: np.ndarray) -> None:
         """offsets (H, W, 2): sample positions inside each pixel (x right, y down), values (H, W, C)."""
+        self.add_passes(offsets[None], values[None])
+
+    def add_passes(self, offsets: np.ndarray, values: np.ndarray) -> None:
+        """B passes at once: offsets (B, H, W, 2), values (B, H, W, C); summed over B, then splatted."""
         values = np.asarray(values, dtype=np.float64)[..., : self.channels]
         finite = np.isfinite(values).all(axis=-1)
-        bad = int(values.shape[0] * values.shape[1] - np.count_nonzero(finite))
+        bad = int(finite.size - np.count_nonzero(finite))
         if bad:
             self.nonfinite += bad
             values = np.where(finite[..., None], values, 0.0)
-        self.samples += int(np.count_nonzero(finite))
+        self.samples += finite.size - bad
         h, w = self.height, self.width
+        if self.filter.name == "box" and self.reach == 0:
+            # A box of radius 0.5 weighs every sample of its own pixel by the same constant.
+            self.sum += values.sum(axis=0)
+            self.weight += finite.sum(axis=0)
+            self.abs_weight += finite.sum(axis=0)
+            return
         ox, oy = offsets[..., 0], offsets[..., 1]
         for dr in range(-self.reach, self.reach + 1):
             for dc in range(-self.reach, self.reach + 1):
                 # Sample in pixel (r, c) seen from the centre of pixel (r + dr, c + dc).
                 wgt = weight_2d(self.filter.name, self.radius, ox - 0.5 - dc, oy - 0.5 - dr)
-                wgt = np.where(finite, wgt, 0.0)
+                if bad:
+                    wgt = np.where(finite, wgt, 0.0)
                 src_r = slice(max(0, -dr), min(h, h - dr))
                 src_c = slice(max(0, -dc), min(w, w - dc))
                 dst_r = slice(max(0, dr), min(h, h + dr))
                 dst_c = slice(max(0, dc), min(w, w + dc))
-                ws, vs = wgt[src_r, src_c], values[src_r, src_c]
-                self.weight[dst_r, dst_c] += ws
-                self.abs_weight[dst_r, dst_c] += np.abs(ws)
-                self.sum[dst_r, dst_c] += ws[..., None] * vs
+                ws, vs = wgt[:, src_r, src_c], values[:, src_r, src_c]
+                self.weight[dst_r, dst_c] += ws.sum(axis=0)
+                self.sum[dst_r, dst_c] += np.einsum("bhw,bhwc->hwc", ws, vs)
                 if self.filter.negative_lobes:
-                    self.abs_sum[dst_r, dst_c] += np.abs(ws)[..., None] * vs
+                    aw = np.abs(ws)
+                    self.abs_weight[dst_r, dst_c] += aw.sum(axis=0)
+                    self.abs_sum[dst_r, dst_c] += np.einsum("bhw,bhwc->hwc", aw, vs)
+                else:
+                    self.abs_weight[dst_r, dst_c] += ws.sum(axis=0)
 
     def add_points(self, rows: np.ndarray, cols: np.ndarray, offsets: np.ndarray, values: np.ndarray) -> None:
         """Scattered samples: pixel (rows, cols), in-pixel offsets (N, 2), values (N, C)."""

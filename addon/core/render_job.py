@@ -117,8 +117,7 @@ def run_render(spec: RenderSpec, evaluator, checkpoint: Path | None = None, resu
             values = evaluator.render_passes(np.ascontiguousarray(offsets), frame, subframe)
         timing["render"] += time.perf_counter() - t
         t = time.perf_counter()
-        for j in range(count):
-            acc.add_pass(offsets[j], values[j])
+        acc.add_passes(offsets, values)
         timing["accumulate"] += time.perf_counter() - t
         k += count
         now = time.perf_counter()
