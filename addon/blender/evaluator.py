@@ -109,7 +109,7 @@ class CyclesEvaluator:
         self.scratch = None
         self.counter = 0
         self.timing = {"cycles": 0.0, "read": 0.0, "write_positions": 0.0}
-        self._film_camera = None
+        self._cameras = {}
 
     # -- set-up --------------------------------------------------------------------------
     def __enter__(self):
@@ -118,6 +118,8 @@ class CyclesEvaluator:
         for layer in sc.view_layers:
             layer.update()  # matrices of freshly built objects are evaluated only now
         self.frame = film_frame(sc, sc.camera)
+        self._source_camera = sc.camera
+        s.set(sc, "camera", sc.camera)  # restored after the film cameras took its place
         cy, r = sc.cycles, sc.render
         s.set(r, "engine", "CYCLES")
         for attr, value in (("device", "CPU"), ("samples", 1), ("use_denoising", False),
@@ -145,12 +147,11 @@ class CyclesEvaluator:
 
     def __exit__(self, *exc):
         self.settings.restore()
-        if self._film_camera is not None:
-            cam_obj, cam_data, text = self._film_camera
+        for cam_obj, cam_data, text in self._cameras.values():
             bpy.data.objects.remove(cam_obj)
             bpy.data.cameras.remove(cam_data)
             bpy.data.texts.remove(text)
-            self._film_camera = None
+        self._cameras.clear()
         if self.scratch is not None:
             for f in self.scratch.glob("*"):
                 f.unlink(missing_ok=True)
@@ -175,24 +176,23 @@ class CyclesEvaluator:
         self.timing["read"] += time.perf_counter() - t
         return pixels
 
-    # -- the film camera -----------------------------------------------------------------
-    def _use_film_camera(self):
-        if self._film_camera is None:
-            self._source_camera = self.scene.camera
+    # -- custom cameras ------------------------------------------------------------------
+    def _custom_camera(self, key, source: str, params: dict):
+        """A camera object running the OSL source, compiled once per key and cached."""
+        cam = self._cameras.get(key)
+        if cam is None:
             _ensure_oslquery_importable()
             import cycles.osl  # noqa: F401  (Blender's own Cycles add-on module)
 
-            src = self.scene.camera
-            text = bpy.data.texts.new("sampling_lab_film_camera.osl")
-            text.from_string(SHADER_PATH.read_text())
+            text = bpy.data.texts.new("sampling_lab_camera.osl")
+            text.from_string(source)
             data = bpy.data.cameras.new("SamplingLabFilmCamera")
             data.type = "CUSTOM"
             data.custom_mode = "INTERNAL"
             data.custom_shader = text
-            data.clip_start, data.clip_end = src.data.clip_start, src.data.clip_end
+            data.clip_start, data.clip_end = self._source_camera.data.clip_start, self._source_camera.data.clip_end
             data.shift_x = data.shift_y = 0.0  # the raster position must span exactly 0..1
             obj = bpy.data.objects.new("SamplingLabFilmCamera", data)
-            obj.matrix_world = src.matrix_world.copy()
             messages = []
             ok = cycles.osl.update_custom_camera_shader(data, lambda kind, msg: messages.append(msg))
             if not ok:
@@ -202,15 +202,28 @@ class CyclesEvaluator:
             for name in ("origin", "step_x", "step_y"):
                 for axis, value in zip("xyz", self.frame[name]):
                     props[f"{name}_{axis}"] = float(value)
-            self._film_camera = (obj, data, text)
-            self.settings.set(self.scene, "camera", obj)
             self.scene.collection.objects.link(obj)
-        return self._film_camera
-
-    def _sync_film_camera(self):
-        obj = self._film_camera[0]
+            cam = self._cameras[key] = (obj, data, text)
+        obj, data, _ = cam
+        for name, value in params.items():
+            data.cycles_custom[name] = value
+        data.update_tag()
         self.scene.view_layers[0].update()
         obj.matrix_world = self._source_camera.matrix_world.copy()
+        self.scene.camera = obj
+        return cam
+
+    def _render_at(self, width: int, height: int, frame, subframe) -> np.ndarray:
+        r = self.scene.render
+        saved = (r.resolution_x, r.resolution_y)
+        r.resolution_x, r.resolution_y = width, height
+        try:
+            return self._render(frame, subframe)
+        finally:
+            r.resolution_x, r.resolution_y = saved
+
+    def _use_scene_camera(self):
+        self.scene.camera = self._source_camera
 
     # -- public API ----------------------------------------------------------------------
     def render_points(self, pixel_xy: np.ndarray, offsets: np.ndarray, frame=None, subframe=0.0,
@@ -227,9 +240,6 @@ class CyclesEvaluator:
         w, h = layout
         if w * h < n:
             raise ValueError("layout: too small for the points")
-        self._use_film_camera()
-        self.scene.camera = self._film_camera[0]
-        self._sync_film_camera()
         tex = np.zeros((h * w, 4), dtype=np.float32)
         tex[:n, 0:2] = pixel_xy
         tex[:n, 2:4] = offsets
@@ -237,16 +247,11 @@ class CyclesEvaluator:
         self.counter += 1
         tex_path = self.scratch / f"positions_{self.counter}.exr"  # unique path: the texture cache is sticky
         write_positions_exr(tex_path, tex.reshape(h, w, 4))
-        self._film_camera[1].cycles_custom["positions"] = str(tex_path)
-        self._film_camera[1].update_tag()
         self.timing["write_positions"] += time.perf_counter() - t
-        r = self.scene.render
-        saved = (r.resolution_x, r.resolution_y)
-        r.resolution_x, r.resolution_y = w, h
+        self._custom_camera("positions", SHADER_PATH.read_text(), {"positions": str(tex_path)})
         try:
-            pixels = self._render(frame, subframe)
+            pixels = self._render_at(w, h, frame, subframe)
         finally:
-            r.resolution_x, r.resolution_y = saved
             tex_path.unlink(missing_ok=True)
         return pixels.reshape(h * w, -1)[:n]
 
@@ -254,26 +259,51 @@ class CyclesEvaluator:
         return max(1, min(MAX_BATCH_PIXELS // (self.width * self.height), (MAX_SIDE // self.width)
                           * (MAX_SIDE // self.height)))
 
+    def _tiles(self, b: int) -> tuple[int, int]:
+        h, w = self.height, self.width
+        tiles_x = max(1, min(b, MAX_SIDE // w, int(math.ceil(math.sqrt(b * h / w)))))
+        return tiles_x, int(math.ceil(b / tiles_x))
+
+    def _untile(self, values: np.ndarray, b: int, tiles_x: int, tiles_y: int) -> np.ndarray:
+        """(tiles_y*H, tiles_x*W, C) -> (b, H, W, C), tile k at row k // tiles_x, column k % tiles_x."""
+        h, w = self.height, self.width
+        tiles = values.reshape(tiles_y, h, tiles_x, w, -1).transpose(0, 2, 1, 3, 4).reshape(tiles_y * tiles_x, h, w, -1)
+        return tiles[:b]
+
+    def render_pattern(self, pattern, start: int, stop: int, frame=None, subframe=0.0) -> np.ndarray:
+        """Passes start..stop-1 of a PixelPattern (shared/shift/rotate_shift) in one render whose
+        camera computes every position itself: values (stop - start, H, W, 4)."""
+        from ..core.decorrelation import seed_key
+        from .pattern_camera import MAX_TABLE, pattern_camera_source
+
+        if pattern.table is None or pattern.mode not in ("shared", "shift", "rotate_shift") or len(
+                pattern.table) > MAX_TABLE:
+            return self.render_passes(pattern.passes(start, stop), frame, subframe)
+        b = stop - start
+        tiles_x, tiles_y = self._tiles(b)
+        key = ("pattern", id(pattern))
+        source = None if key in self._cameras else pattern_camera_source(pattern.table, pattern.mode)
+        key_int = seed_key(pattern.seed)
+        params = {"render_width": tiles_x * self.width, "render_height": tiles_y * self.height,
+                  "base_width": self.width, "base_height": self.height, "tiles_x": tiles_x, "first_pass": start,
+                  "pass_count": b, "seed_key": key_int - (1 << 32) if key_int >= 1 << 31 else key_int}
+        self._custom_camera(key, source, params)
+        pixels = self._render_at(tiles_x * self.width, tiles_y * self.height, frame, subframe)
+        return self._untile(pixels, b, tiles_x, tiles_y)
+
     def render_passes(self, offsets: np.ndarray, frame=None, subframe=0.0) -> np.ndarray:
         """offsets (B, H, W, 2) per-pixel positions (x right, y down) -> values (B, H, W, 4)."""
         b, h, w = offsets.shape[:3]
-        tiles_x = max(1, min(b, MAX_SIDE // w, int(math.ceil(math.sqrt(b * h / w)))))
-        tiles_y = int(math.ceil(b / tiles_x))
+        tiles_x, tiles_y = self._tiles(b)
+        slots = tiles_x * tiles_y
+        grid_off = np.full((slots, h, w, 2), 0.5)
+        grid_off[:b] = offsets
+        grid_off = grid_off.reshape(tiles_y, tiles_x, h, w, 2).transpose(0, 2, 1, 3, 4)
         cols, rows = np.meshgrid(np.arange(w), np.arange(h))
-        grid_xy = np.zeros((tiles_y, h, tiles_x, w, 2), dtype=np.float64)
-        grid_off = np.full((tiles_y, h, tiles_x, w, 2), 0.5)
-        for k in range(b):
-            ty, tx = divmod(k, tiles_x)
-            grid_xy[ty, :, tx, :, 0], grid_xy[ty, :, tx, :, 1] = cols, rows
-            grid_off[ty, :, tx, :, :] = offsets[k]
+        grid_xy = np.broadcast_to(np.stack([cols, rows], axis=-1)[None, :, None], (tiles_y, h, tiles_x, w, 2))
         values = self.render_points(grid_xy.reshape(-1, 2), grid_off.reshape(-1, 2), frame, subframe,
                                     layout=(tiles_x * w, tiles_y * h))
-        values = values.reshape(tiles_y, h, tiles_x, w, -1)
-        return np.stack([values[k // tiles_x, :, k % tiles_x] for k in range(b)])
-
-    def _use_scene_camera(self):
-        if self._film_camera is not None and self.scene.camera == self._film_camera[0]:
-            self.scene.camera = self._source_camera
+        return self._untile(values.reshape(tiles_y * h, tiles_x * w, -1), b, tiles_x, tiles_y)
 
     def render_shared(self, offset, frame=None, subframe=0.0) -> np.ndarray:
         """One pass with the same offset (x right, y down) in every pixel, via the camera shift."""

@@ -1,8 +1,12 @@
-"""Per-pixel sample positions for an H x W image with K samples per pixel: (H, W, K, dim) in [0, 1).
+"""Per-pixel sample positions for an H x W image with K samples per pixel, in [0, 1).
 
 shared: one pattern in every pixel; shift: a random toroidal Cranley-Patterson shift per
 pixel; rotate_shift: Mitchell's remedy, one table with a random square symmetry (90-degree
 rotations and flips) and toroidal shift per pixel; independent: a fresh pattern per pixel.
+
+The per-pixel shifts and symmetries come from an integer hash of (pixel index, seed), so the
+Cycles film camera can recompute them inside the shader (no texture) and numpy gets the
+same numbers for the accumulator.
 """
 
 from __future__ import annotations
@@ -13,7 +17,8 @@ from .registry import check_seed, generate, method
 from .unit_interval import clamp_unit
 
 MODES = ("shared", "shift", "rotate_shift", "independent")
-MAX_POSITIONS = 200_000_000  # H*W*K*dim float64 values held at once (1.6 GB)
+MAX_POSITIONS = 200_000_000  # H*W*K*dim float64 values held at once (1.6 GB), independent mode
+GOLDEN = 0x9E3779B9
 
 # The 8 symmetries of the square as 2x2 integer matrices acting on (x - 1/2, y - 1/2).
 SQUARE_SYMMETRIES = np.array([
@@ -22,40 +27,102 @@ SQUARE_SYMMETRIES = np.array([
 ], dtype=np.float64)
 
 
+def mix32(x) -> np.ndarray:
+    """A 32-bit integer finalizer (lowbias32); wraps like the shader's int arithmetic."""
+    x = np.asarray(x, dtype=np.uint32).copy()
+    x ^= x >> np.uint32(16)
+    x *= np.uint32(0x7FEB352D)
+    x ^= x >> np.uint32(15)
+    x *= np.uint32(0x846CA68B)
+    x ^= x >> np.uint32(16)
+    return x
+
+
+def seed_key(seed: int) -> int:
+    """The seed folded to 32 bits and mixed once; the shader gets it as a parameter."""
+    folded = (seed ^ (seed >> 32)) & 0xFFFFFFFF
+    return int(mix32(np.uint32((folded + 1) & 0xFFFFFFFF)))
+
+
+def pixel_hashes(height: int, width: int, seed: int, count: int) -> np.ndarray:
+    """(count, H, W) uint32: h_0 = mix(pixel ^ key), h_{i+1} = mix(h_i ^ golden ratio)."""
+    key = np.uint32(seed_key(seed))
+    h = mix32(np.arange(height * width, dtype=np.uint32).reshape(height, width) ^ key)
+    out = [h]
+    for _ in range(count - 1):
+        h = mix32(h ^ np.uint32(GOLDEN))
+        out.append(h)
+    return np.stack(out)
+
+
 def check_mode(mode: str) -> str:
     if mode not in MODES:
         raise ValueError(f"mode: unknown {mode!r}; allowed: {', '.join(MODES)}")
     return mode
 
 
+class PixelPattern:
+    """The positions of one run: a table of K points and, per pixel, its decorrelation."""
+
+    def __init__(self, name: str, spp: int, height: int, width: int, *, mode: str = "shift", dim: int = 2,
+                 seed: int = 0, **params):
+        check_mode(mode)
+        for label, v in (("height", height), ("width", width)):
+            if not isinstance(v, (int, np.integer)) or v < 1:
+                raise ValueError(f"{label}: must be an integer >= 1, got {v!r}")
+        self.seed = check_seed(seed)
+        self.mode, self.dim, self.spp = mode, dim, spp
+        self.height, self.width = height, width
+        m = method(name)
+        self.shift = self.symmetry = self.full = None
+        if mode == "independent":
+            if m.deterministic and not params.get("scramble"):
+                raise ValueError(f"mode: independent needs a randomized pattern; {name} is deterministic "
+                                 f"(use shift or rotate_shift, or scramble=true)")
+            if height * width * spp * dim > MAX_POSITIONS:
+                raise ValueError(f"spp: independent mode holds {height}x{width} pixels x {spp} spp x {dim} dims, "
+                                 f"more than {MAX_POSITIONS} values; lower spp or the resolution")
+            seeds = np.random.default_rng([self.seed, 1]).integers(0, 2**62, size=height * width)
+            pts = np.stack([generate(name, spp, dim=dim, seed=int(s), **params) for s in seeds])
+            self.full = pts.reshape(height, width, spp, dim)
+            self.table = None
+            return
+        self.table = generate(name, spp, dim=dim, seed=self.seed, **params)
+        if mode == "shared":
+            return
+        hashes = pixel_hashes(height, width, self.seed, dim + 1)
+        self.shift = np.moveaxis((hashes[:dim] >> np.uint32(8)).astype(np.float64) * 2.0**-24, 0, -1)
+        if mode == "rotate_shift":
+            self.symmetry = (hashes[dim] >> np.uint32(29)).astype(np.int64)
+
+    def passes(self, start: int, stop: int) -> np.ndarray:
+        """(stop - start, H, W, dim) positions of passes start .. stop-1."""
+        if self.full is not None:
+            return np.ascontiguousarray(np.moveaxis(self.full[:, :, start:stop], 2, 0))
+        table = self.table[start:stop]  # (B, dim)
+        out = np.broadcast_to(table[:, None, None, :], (stop - start, self.height, self.width, self.dim)).copy()
+        if self.mode == "shared":
+            return out
+        if self.symmetry is not None and self.dim >= 2:
+            sym = SQUARE_SYMMETRIES[self.symmetry]  # (H, W, 2, 2)
+            centred = table[:, :2] - 0.5
+            out[..., 0] = sym[None, :, :, 0, 0] * centred[:, None, None, 0] + sym[None, :, :, 0, 1] * centred[
+                :, None, None, 1] + 0.5
+            out[..., 1] = sym[None, :, :, 1, 0] * centred[:, None, None, 0] + sym[None, :, :, 1, 1] * centred[
+                :, None, None, 1] + 0.5
+        out += self.shift[None]
+        out -= np.floor(out)
+        return clamp_unit(out)
+
+    def all(self) -> np.ndarray:
+        """(H, W, K, dim) every position of the run (memory H*W*K*dim)."""
+        if self.height * self.width * self.spp * self.dim > MAX_POSITIONS:
+            raise ValueError(f"spp: {self.height}x{self.width} pixels x {self.spp} spp exceeds {MAX_POSITIONS} "
+                             f"values; lower spp or the resolution")
+        return np.moveaxis(self.passes(0, self.spp), 0, 2)
+
+
 def pixel_samples(name: str, spp: int, height: int, width: int, *, mode: str = "shift", dim: int = 2,
                   seed: int = 0, **params) -> np.ndarray:
-    check_mode(mode)
-    for label, v in (("height", height), ("width", width)):
-        if not isinstance(v, (int, np.integer)) or v < 1:
-            raise ValueError(f"{label}: must be an integer >= 1, got {v!r}")
-    if height * width * spp * dim > MAX_POSITIONS:
-        raise ValueError(f"spp: {height}x{width} pixels x {spp} spp x {dim} dims exceeds "
-                         f"{MAX_POSITIONS} values; lower spp or the resolution")
-    seed = check_seed(seed)
-    m = method(name)
-    rng = np.random.default_rng([seed, 1])  # per-pixel randomization stream, apart from the pattern's
-    if mode == "independent":
-        if m.deterministic and not params.get("scramble"):
-            raise ValueError(f"mode: independent needs a randomized pattern; {name} is deterministic "
-                             f"(use shift or rotate_shift, or scramble=true)")
-        seeds = rng.integers(0, 2**62, size=height * width)
-        pts = np.stack([generate(name, spp, dim=dim, seed=int(s), **params) for s in seeds])
-        return pts.reshape(height, width, spp, dim)
-    table = generate(name, spp, dim=dim, seed=seed, **params)
-    out = np.broadcast_to(table, (height, width, spp, dim)).copy()
-    if mode == "shared":
-        return out
-    if mode == "rotate_shift" and dim >= 2:
-        sym = SQUARE_SYMMETRIES[rng.integers(0, 8, size=(height, width))]  # (H, W, 2, 2)
-        centred = out[..., :2] - 0.5
-        out[..., :2] = np.einsum("hwij,hwkj->hwki", sym, centred) + 0.5
-    shift = rng.random((height, width, 1, dim))
-    out += shift
-    np.mod(out, 1.0, out=out)
-    return clamp_unit(out)
+    """(H, W, K, dim) in-pixel positions of every sample."""
+    return PixelPattern(name, spp, height, width, mode=mode, dim=dim, seed=seed, **params).all()

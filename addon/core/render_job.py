@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from .accumulator import Accumulator
-from .decorrelation import check_mode, pixel_samples
+from .decorrelation import PixelPattern, check_mode
 from .filters import check_filter
 from .registry import check_params, check_seed, method
 
@@ -60,10 +60,10 @@ class RenderSpec:
         return json.dumps(asdict(self), sort_keys=True)
 
 
-def positions_for(spec: RenderSpec) -> np.ndarray:
-    """(H, W, K, 2) in-pixel positions (x right, y down) of the whole run."""
-    return pixel_samples(spec.method, spec.spp, spec.height, spec.width, mode=spec.mode, dim=2,
-                         seed=spec.seed, **(spec.params or {}))
+def pattern_for(spec: RenderSpec) -> PixelPattern:
+    """The run's in-pixel positions (x right, y down), produced pass by pass."""
+    return PixelPattern(spec.method, spec.spp, spec.height, spec.width, mode=spec.mode, dim=2,
+                        seed=spec.seed, **(spec.params or {}))
 
 
 def pass_time(spec: RenderSpec, k: int) -> tuple[int, float]:
@@ -88,7 +88,7 @@ def run_render(spec: RenderSpec, evaluator, checkpoint: Path | None = None, resu
     spec.validate()
     timing = {"generation": 0.0, "render": 0.0, "accumulate": 0.0}
     t = time.perf_counter()
-    positions = positions_for(spec)
+    pattern = pattern_for(spec)
     timing["generation"] = time.perf_counter() - t
     acc = Accumulator(spec.height, spec.width, 3, spec.filter, spec.radius)
     start = 0
@@ -109,12 +109,16 @@ def run_render(spec: RenderSpec, evaluator, checkpoint: Path | None = None, resu
         frame, subframe = pass_time(spec, k)
         # Passes in one batch share a time: stop the batch where the time changes.
         count = 1 if (shared or spec.time_samples > 1) else min(per_batch, spec.spp - k)
-        offsets = np.moveaxis(positions[:, :, k:k + count, :], 2, 0)
+        t = time.perf_counter()
+        offsets = pattern.passes(k, k + count)
+        timing["generation"] += time.perf_counter() - t
         t = time.perf_counter()
         if shared:
             values = evaluator.render_shared(offsets[0, 0, 0], frame, subframe)[None]
+        elif hasattr(evaluator, "render_pattern"):  # Cycles: the camera computes the positions itself
+            values = evaluator.render_pattern(pattern, k, k + count, frame, subframe)
         else:
-            values = evaluator.render_passes(np.ascontiguousarray(offsets), frame, subframe)
+            values = evaluator.render_passes(offsets, frame, subframe)
         timing["render"] += time.perf_counter() - t
         t = time.perf_counter()
         acc.add_passes(offsets, values)

@@ -1,0 +1,66 @@
+"""Our sample positions through Cycles vs Cycles' own K-spp render, side by side; prints JSON.
+
+256x256 perspective checkerboard; for K = 16 and 64 (and 256 for the shared mode) each of
+our modes and a native render of the same scene, interleaved, median of --repeat runs.
+
+  .venv/bin/python scripts/bench_render.py [--size 256] [--repeat 3]
+"""
+
+from __future__ import annotations
+
+import statistics
+import time
+
+import _cli
+
+
+def main(args) -> int:
+    from addon.blender.evaluator import CyclesEvaluator
+    from addon.blender.scene_builder import build_scene
+    from addon.core.render_job import RenderSpec, run_render
+    from addon.core.scene_spec import load_scene
+
+    spec = load_scene("checkerboard")
+    spec.resolution = (args.size, args.size)
+    scene = build_scene(spec)
+    cases = [(mode, k) for k in (16, 64) for mode in ("shared", "shift", "rotate_shift", "independent")]
+    cases.append(("shared", 256))
+    times = {case: [] for case in cases}
+    native = {k: [] for k in {k for _, k in cases}}
+    split = {}
+    with CyclesEvaluator(scene, threads=args.threads) as ev:
+        ev.render_native(1)  # warm-up: scene sync, kernels
+        for _ in range(args.repeat):
+            for mode, k in cases:
+                t = time.perf_counter()
+                ev.render_native(k, "GAUSSIAN", 0.01)
+                native[k].append(time.perf_counter() - t)
+                method = "random" if mode == "independent" else "jitter"
+                run = RenderSpec(scene="checkerboard", method=method, spp=k, mode=mode, width=args.size,
+                                 height=args.size)
+                before = dict(ev.timing)
+                t = time.perf_counter()
+                final = None
+                for final in run_render(run, ev):
+                    pass
+                times[(mode, k)].append(time.perf_counter() - t)
+                split[(mode, k)] = dict(final["timing"], **{key: ev.timing[key] - before[key] for key in ev.timing})
+    records = []
+    pixels = args.size * args.size
+    for mode, k in cases:
+        ours, ref = statistics.median(times[(mode, k)]), statistics.median(native[k])
+        records.append({"mode": mode, "spp": k, "ours_s": ours, "native_s": ref, "ratio": ours / ref,
+                        "ours_ns_per_sample": ours / (pixels * k) * 1e9,
+                        "native_ns_per_sample": ref / (pixels * k) * 1e9,
+                        "goal_ratio": 1.5 if mode == "shared" else (3.0 if k == 64 else None),
+                        "last_run_split_s": split[(mode, k)]})
+    _cli.print_json(records)
+    return 0
+
+
+if __name__ == "__main__":
+    p = _cli.parser("Benchmark the Cycles evaluator against native rendering.", prog="bench_render.py")
+    p.add_argument("--size", type=int, default=256)
+    p.add_argument("--repeat", type=int, default=3)
+    p.add_argument("--threads", type=int, default=0, help="Cycles threads (0 = all cores)")
+    _cli.run(main, p)
