@@ -7,7 +7,7 @@ import pytest
 
 from addon.core import best_candidate as bc
 from addon.core.radical_inverse import radical_inverse, radical_inverse_range
-from addon.core.registry import METHODS, generate
+from addon.core.registry import METHODS, generate, generate_many
 from addon.core.unit_interval import ONE_MINUS_EPSILON, PRIMES
 
 
@@ -159,3 +159,19 @@ def test_same_seed_same_bits_other_seed_differs():
 def test_bad_input_names_parameter_and_range(call, message):
     with pytest.raises(ValueError, match=message):
         call()
+
+
+@pytest.mark.parametrize("name", ["random", "jitter", "semijitter", "nrooks", "halton", "poisson"])
+def test_generate_many_keeps_each_method_property(name):
+    params = {"scramble": True} if name == "halton" else {}
+    many = generate_many(name, 16, 50, seed=3, **params)
+    assert many.shape == (50, 16, 2) and (many >= 0).all() and (many < 1).all()
+    assert np.array_equal(many, generate_many(name, 16, 50, seed=3, **params))
+    assert not np.array_equal(many[0], many[1])  # independent patterns
+    if name in ("jitter", "semijitter"):
+        for pts in many:
+            assert len({tuple(c) for c in np.floor(pts * 4).astype(int)}) == 16
+    if name == "nrooks":
+        for pts in many:
+            for d in range(2):
+                assert sorted(np.floor(pts[:, d] * 16).astype(int)) == list(range(16))

@@ -110,6 +110,8 @@ class CyclesEvaluator:
         self.counter = 0
         self.timing = {"cycles": 0.0, "read": 0.0, "write_positions": 0.0}
         self._cameras = {}
+        self._sources = {}
+        self._pattern_source = (None, "")
 
     # -- set-up --------------------------------------------------------------------------
     def __enter__(self):
@@ -141,7 +143,7 @@ class CyclesEvaluator:
         s.set(img, "file_format", "OPEN_EXR")
         s.set(img, "color_depth", "32")
         s.set(img, "exr_codec", "NONE")
-        s.set(img, "color_mode", "RGBA")
+        s.set(img, "color_mode", "RGB")  # alpha is always 1 here: a quarter less to write and read
         s.set(r, "filepath", str(self.scratch / "pass.exr"))
         return self
 
@@ -177,15 +179,12 @@ class CyclesEvaluator:
         return pixels
 
     # -- custom cameras ------------------------------------------------------------------
-    def _custom_camera(self, key, source: str, params: dict):
-        """A camera object running the OSL source, compiled once per key and cached."""
-        cam = self._cameras.get(key)
+    def _custom_camera(self, slot: str, source: str, params: dict):
+        """The camera object of a slot ("positions" or "pattern") running the OSL source; it is
+        compiled again only when the source changes, so one object per slot ever exists."""
+        cam = self._cameras.get(slot)
         if cam is None:
-            _ensure_oslquery_importable()
-            import cycles.osl  # noqa: F401  (Blender's own Cycles add-on module)
-
             text = bpy.data.texts.new("sampling_lab_camera.osl")
-            text.from_string(source)
             data = bpy.data.cameras.new("SamplingLabFilmCamera")
             data.type = "CUSTOM"
             data.custom_mode = "INTERNAL"
@@ -193,25 +192,38 @@ class CyclesEvaluator:
             data.clip_start, data.clip_end = self._source_camera.data.clip_start, self._source_camera.data.clip_end
             data.shift_x = data.shift_y = 0.0  # the raster position must span exactly 0..1
             obj = bpy.data.objects.new("SamplingLabFilmCamera", data)
-            messages = []
-            ok = cycles.osl.update_custom_camera_shader(data, lambda kind, msg: messages.append(msg))
-            if not ok:
-                raise RuntimeError(f"film camera: OSL compilation failed: {messages}")
-            props = data.cycles_custom
-            props["orthographic"] = int(self.frame["orthographic"])
-            for name in ("origin", "step_x", "step_y"):
-                for axis, value in zip("xyz", self.frame[name]):
-                    props[f"{name}_{axis}"] = float(value)
             self.scene.collection.objects.link(obj)
-            cam = self._cameras[key] = (obj, data, text)
+            cam = self._cameras[slot] = (obj, data, text)
+            self._sources[slot] = None
+        if self._sources[slot] != source:
+            self._compile(cam, source)
+            self._sources[slot] = source
         obj, data, _ = cam
         for name, value in params.items():
             data.cycles_custom[name] = value
         data.update_tag()
         self.scene.view_layers[0].update()
-        obj.matrix_world = self._source_camera.matrix_world.copy()
-        self.scene.camera = obj
+        if obj.matrix_world != self._source_camera.matrix_world:
+            obj.matrix_world = self._source_camera.matrix_world.copy()
+        if self.scene.camera != obj:
+            self.scene.camera = obj
         return cam
+
+    def _compile(self, cam, source: str) -> None:
+        _ensure_oslquery_importable()
+        import cycles.osl  # noqa: F401  (Blender's own Cycles add-on module)
+
+        _, data, text = cam
+        text.from_string(source)
+        messages = []
+        ok = cycles.osl.update_custom_camera_shader(data, lambda kind, msg: messages.append(msg))
+        if not ok:
+            raise RuntimeError(f"film camera: OSL compilation failed: {messages}")
+        props = data.cycles_custom
+        props["orthographic"] = int(self.frame["orthographic"])
+        for name in ("origin", "step_x", "step_y"):
+            for axis, value in zip("xyz", self.frame[name]):
+                props[f"{name}_{axis}"] = float(value)
 
     def _render_at(self, width: int, height: int, frame, subframe) -> np.ndarray:
         r = self.scene.render
@@ -223,7 +235,8 @@ class CyclesEvaluator:
             r.resolution_x, r.resolution_y = saved
 
     def _use_scene_camera(self):
-        self.scene.camera = self._source_camera
+        if self.scene.camera != self._source_camera:  # assigning at all costs Cycles a full re-sync
+            self.scene.camera = self._source_camera
 
     # -- public API ----------------------------------------------------------------------
     def render_points(self, pixel_xy: np.ndarray, offsets: np.ndarray, frame=None, subframe=0.0,
@@ -272,7 +285,7 @@ class CyclesEvaluator:
 
     def render_pattern(self, pattern, start: int, stop: int, frame=None, subframe=0.0) -> np.ndarray:
         """Passes start..stop-1 of a PixelPattern (shared/shift/rotate_shift) in one render whose
-        camera computes every position itself: values (stop - start, H, W, 4)."""
+        camera computes every position itself: values (stop - start, H, W, 3)."""
         from ..core.decorrelation import seed_key
         from .pattern_camera import MAX_TABLE, pattern_camera_source
 
@@ -281,18 +294,19 @@ class CyclesEvaluator:
             return self.render_passes(pattern.passes(start, stop), frame, subframe)
         b = stop - start
         tiles_x, tiles_y = self._tiles(b)
-        key = ("pattern", id(pattern))
-        source = None if key in self._cameras else pattern_camera_source(pattern.table, pattern.mode)
+        if self._pattern_source[0] is not pattern:  # generate the source once per run
+            self._pattern_source = (pattern, pattern_camera_source(pattern.table, pattern.mode))
+        source = self._pattern_source[1]
         key_int = seed_key(pattern.seed)
         params = {"render_width": tiles_x * self.width, "render_height": tiles_y * self.height,
                   "base_width": self.width, "base_height": self.height, "tiles_x": tiles_x, "first_pass": start,
                   "pass_count": b, "seed_key": key_int - (1 << 32) if key_int >= 1 << 31 else key_int}
-        self._custom_camera(key, source, params)
+        self._custom_camera("pattern", source, params)
         pixels = self._render_at(tiles_x * self.width, tiles_y * self.height, frame, subframe)
         return self._untile(pixels, b, tiles_x, tiles_y)
 
     def render_passes(self, offsets: np.ndarray, frame=None, subframe=0.0) -> np.ndarray:
-        """offsets (B, H, W, 2) per-pixel positions (x right, y down) -> values (B, H, W, 4)."""
+        """offsets (B, H, W, 2) per-pixel positions (x right, y down) -> values (B, H, W, 3)."""
         b, h, w = offsets.shape[:3]
         tiles_x, tiles_y = self._tiles(b)
         slots = tiles_x * tiles_y

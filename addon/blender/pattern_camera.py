@@ -37,7 +37,8 @@ int mix32(int v) {{
     return x ^ lsr(x, 16);
 }}
 shader pattern_camera(
-    int render_width = 1, int render_height = 1, int base_width = 1, int base_height = 1, int tiles_x = 1, int first_pass = 0, int pass_count = 1,
+    int render_width = 1, int render_height = 1,
+    int base_width = 1, int base_height = 1, int tiles_x = 1, int first_pass = 0, int pass_count = 1,
     int seed_key = 0, int orthographic = 0,
     float origin_x = 0, float origin_y = 0, float origin_z = 1,
     float step_x_x = 0, float step_x_y = 0, float step_x_z = 0,

@@ -32,6 +32,8 @@ class Accumulator:
         self.samples = 0
         self.nonfinite = 0
         self.reach = max(0, math.ceil(self.radius - 0.5))  # neighbour rings a sample can touch
+        # A box of radius 0.5 weighs every sample of its own pixel alike: positions are not needed.
+        self.needs_offsets = not (self.filter.name == "box" and self.reach == 0)
 
     def state(self) -> dict:
         return {"sum": self.sum, "abs_sum": self.abs_sum, "weight": self.weight,
@@ -46,9 +48,12 @@ class Accumulator:
         """offsets (H, W, 2): sample positions inside each pixel (x right, y down), values (H, W, C)."""
         self.add_passes(offsets[None], values[None])
 
-    def add_passes(self, offsets: np.ndarray, values: np.ndarray) -> None:
-        """B passes at once: offsets (B, H, W, 2), values (B, H, W, C); summed over B, then splatted."""
-        values = np.asarray(values, dtype=np.float64)[..., : self.channels]
+    def add_passes(self, offsets: np.ndarray | None, values: np.ndarray) -> None:
+        """B passes at once: offsets (B, H, W, 2), values (B, H, W, C); summed over B, then splatted.
+
+        offsets may be None when needs_offsets is False. Values may be float32: sums are float64.
+        """
+        values = np.asarray(values)[..., : self.channels]
         finite = np.isfinite(values).all(axis=-1)
         bad = int(finite.size - np.count_nonzero(finite))
         if bad:
@@ -56,12 +61,13 @@ class Accumulator:
             values = np.where(finite[..., None], values, 0.0)
         self.samples += finite.size - bad
         h, w = self.height, self.width
-        if self.filter.name == "box" and self.reach == 0:
-            # A box of radius 0.5 weighs every sample of its own pixel by the same constant.
-            self.sum += values.sum(axis=0)
-            self.weight += finite.sum(axis=0)
-            self.abs_weight += finite.sum(axis=0)
+        if not self.needs_offsets:
+            self.sum += values.sum(axis=0, dtype=np.float64)
+            count = finite.sum(axis=0) if bad else len(values)
+            self.weight += count
+            self.abs_weight += count
             return
+        values = values.astype(np.float64, copy=False)
         ox, oy = offsets[..., 0], offsets[..., 1]
         for dr in range(-self.reach, self.reach + 1):
             for dc in range(-self.reach, self.reach + 1):

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .registry import check_seed, generate, method
+from .registry import check_seed, generate, generate_many, method
 from .unit_interval import clamp_unit
 
 MODES = ("shared", "shift", "rotate_shift", "independent")
@@ -82,8 +82,7 @@ class PixelPattern:
             if height * width * spp * dim > MAX_POSITIONS:
                 raise ValueError(f"spp: independent mode holds {height}x{width} pixels x {spp} spp x {dim} dims, "
                                  f"more than {MAX_POSITIONS} values; lower spp or the resolution")
-            seeds = np.random.default_rng([self.seed, 1]).integers(0, 2**62, size=height * width)
-            pts = np.stack([generate(name, spp, dim=dim, seed=int(s), **params) for s in seeds])
+            pts = generate_many(name, spp, height * width, dim=dim, seed=self.seed, **params)
             self.full = pts.reshape(height, width, spp, dim)
             self.table = None
             return

@@ -59,6 +59,26 @@ def nrooks(n, dim, rng):
     return (rows + rng.random((n, dim))) / n
 
 
+# Many independent patterns at once, (count, n, dim): the per-pixel "independent" mode.
+def random_many(n, dim, rng, count):
+    return rng.random((count, n, dim))
+
+
+def semijitter_many(n, dim, rng, count, amplitude=0.5):
+    k = grid_side(n, dim)
+    return (_strata(k, dim) + 0.5 + amplitude * (rng.random((count, n, dim)) - 0.5)) / k
+
+
+def jitter_many(n, dim, rng, count):
+    k = grid_side(n, dim)
+    return (_strata(k, dim) + rng.random((count, n, dim))) / k
+
+
+def nrooks_many(n, dim, rng, count):
+    rows = rng.permuted(np.broadcast_to(np.arange(n, dtype=np.float64), (count, dim, n)), axis=2)
+    return (np.swapaxes(rows, 1, 2) + rng.random((count, n, dim))) / n
+
+
 def halton(n, dim, rng, scramble=False, start=0):
     out = np.empty((n, dim))
     for d, base in enumerate(PRIMES[:dim]):

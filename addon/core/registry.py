@@ -8,7 +8,7 @@ so that a float32 cast never gives 1.0.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Callable
 
 import numpy as np
@@ -68,7 +68,7 @@ class Method:
     max_dim: int = 10
     n_rule: str = "any"  # "any", "power" (n = K^dim), "max_fill" (n may be omitted)
     family: str = "stochastic"
-    extra: dict = field(default_factory=dict)
+    many: Callable | None = None  # (n, dim, rng, count, **params) -> (count, n, dim), if vectorized
 
     def to_json(self) -> dict:
         return {
@@ -86,16 +86,17 @@ _SCRAMBLE = Param("scramble", bool, False, description="random digit permutation
 METHODS: dict[str, Method] = {m.name: m for m in [
     Method("regular", "Regular", "Uniform grid, one sample at each cell centre (K^dim points)",
            _p.regular, deterministic=True, n_rule="power", family="stratified"),
-    Method("random", "Random", "N independent uniform samples", _p.random, progressive=True),
+    Method("random", "Random", "N independent uniform samples", _p.random, progressive=True,
+           many=_p.random_many),
     Method("jitter", "Jittered", "One uniform sample in each of K^dim equal cells", _p.jitter,
-           n_rule="power", family="stratified"),
+           n_rule="power", family="stratified", many=_p.jitter_many),
     Method("semijitter", "Semi-jittered",
            "One sample per cell, moving only within a centred box of the given fraction of the cell",
            _p.semijitter, params=(Param("amplitude", float, 0.5, 0.0, 1.0,
                                         "box size as a fraction of the cell: 1 = jitter, 0 = regular"),),
-           n_rule="power", family="stratified"),
+           n_rule="power", family="stratified", many=_p.semijitter_many),
     Method("nrooks", "N-rooks", "One sample in every row and column (Latin hypercube)", _p.nrooks,
-           family="stratified"),
+           family="stratified", many=_p.nrooks_many),
     Method("hammersley", "Hammersley", "(i/N, g_2(i), g_3(i), ...): fixed N, excellent discrepancy",
            _p.hammersley, params=(_SCRAMBLE,), deterministic=True, family="low-discrepancy"),
     Method("halton", "Halton", "(g_2(i), g_3(i), g_5(i), ...) radical inverses in the first primes",
@@ -165,6 +166,20 @@ def check_seed(seed) -> int:
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or not 0 <= seed < 2**63:
         raise ValueError(f"seed: must be an integer in [0, 2^63), got {seed!r}")
     return int(seed)
+
+
+def generate_many(name: str, n: int, count: int, *, dim: int = 2, seed: int = 0, **params) -> np.ndarray:
+    """count independent patterns, (count, n, dim): vectorized where the method allows, else one
+    generate() per pattern with seeds drawn from seed. Same seed, same bits, either way."""
+    m = method(name)
+    dim = check_dim(m, dim)
+    n = check_n(m, n, dim)
+    values = check_params(m, params)
+    rng = np.random.default_rng([check_seed(seed), 2])
+    if m.many is not None:
+        return clamp_unit(np.ascontiguousarray(m.many(n, dim, rng, count, **values), dtype=np.float64))
+    seeds = rng.integers(0, 2**62, size=count)
+    return np.stack([generate(name, n, dim=dim, seed=int(s), **params) for s in seeds])
 
 
 def generate(name: str, n: int | None, *, dim: int = 2, seed: int = 0, **params) -> np.ndarray:

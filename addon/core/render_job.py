@@ -109,13 +109,15 @@ def run_render(spec: RenderSpec, evaluator, checkpoint: Path | None = None, resu
         frame, subframe = pass_time(spec, k)
         # Passes in one batch share a time: stop the batch where the time changes.
         count = 1 if (shared or spec.time_samples > 1) else min(per_batch, spec.spp - k)
+        in_camera = hasattr(evaluator, "render_pattern") and not shared  # Cycles computes positions itself
         t = time.perf_counter()
-        offsets = pattern.passes(k, k + count)
+        needed = acc.needs_offsets or not (in_camera or shared)
+        offsets = pattern.passes(k, k + count) if needed else None
         timing["generation"] += time.perf_counter() - t
         t = time.perf_counter()
         if shared:
-            values = evaluator.render_shared(offsets[0, 0, 0], frame, subframe)[None]
-        elif hasattr(evaluator, "render_pattern"):  # Cycles: the camera computes the positions itself
+            values = evaluator.render_shared(pattern.table[k], frame, subframe)[None]
+        elif in_camera:
             values = evaluator.render_pattern(pattern, k, k + count, frame, subframe)
         else:
             values = evaluator.render_passes(offsets, frame, subframe)
