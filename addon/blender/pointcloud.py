@@ -31,7 +31,7 @@ def _point_material():
 
 
 def pattern_object(points: np.ndarray, name: str = "Pattern", *, level=None, stratum=None, size: float = 1.0,
-                   collection=None):
+                   scene=None):
     """A point-cloud object with attributes index, order, level, stratum; points in a unit square/cube."""
     n, dim = points.shape
     co = np.zeros((n, 3))
@@ -47,12 +47,13 @@ def pattern_object(points: np.ndarray, name: str = "Pattern", *, level=None, str
     order = np.arange(n, dtype=np.float32) / max(1, n - 1)
     mesh.attributes.new("order", "FLOAT", "POINT").data.foreach_set("value", order)
     obj = bpy.data.objects.new(name, mesh)
-    (collection or bpy.context.scene.collection).objects.link(obj)
-    with bpy.context.temp_override(active_object=obj, selected_objects=[obj], selected_editable_objects=[obj],
-                                   object=obj):
+    scene = scene or bpy.context.scene
+    scene.collection.objects.link(obj)
+    with bpy.context.temp_override(scene=scene, view_layer=scene.view_layers[0], active_object=obj,
+                                   selected_objects=[obj], selected_editable_objects=[obj], object=obj):
         bpy.ops.object.convert(target="POINTCLOUD")
     obj = bpy.data.objects[obj.name]
-    radius = 0.25 * size / math.sqrt(max(n, 1)) if dim == 2 else 0.2 * size / max(n, 1) ** (1 / 3)
+    radius = size * (min(0.03, 0.25 / math.sqrt(max(n, 1))) if dim == 2 else 0.2 / max(n, 1) ** (1 / 3))
     cloud = obj.data
     attr = cloud.attributes.get("radius") or cloud.attributes.new("radius", "FLOAT", "POINT")
     attr.data.foreach_set("value", np.full(n, radius, np.float32))

@@ -1,0 +1,44 @@
+"""References made by Cycles' own sampler, cached by scene and settings.
+
+Cycles forces the BOX filter width to 1: at many samples its render estimates the
+box-filtered pixel integral independently of our code.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import bpy
+import numpy as np
+
+from ..core.exr_io import read_exr, write_exr
+
+
+def cache_dir() -> Path:
+    root = os.environ.get("SAMPLING_LAB_CACHE") or os.path.join(
+        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "sampling_lab")
+    path = Path(root) / "reference"
+    path.mkdir(parents=True, exist_ok=True)
+    return path
+
+
+def reference_key(scene_key: str, width: int, height: int, spp: int, frame: int) -> str:
+    text = json.dumps({"scene": scene_key, "width": width, "height": height, "spp": spp, "frame": frame,
+                       "blender": bpy.app.version_string}, sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:20]
+
+
+def native_reference(evaluator, scene_key: str, spp: int = 4096, frame: int | None = None) -> tuple[np.ndarray, dict]:
+    """(image, how): a cached native BOX render at spp samples, rendered on a cache miss."""
+    frame = evaluator.scene.frame_current if frame is None else frame
+    key = reference_key(scene_key, evaluator.width, evaluator.height, spp, frame)
+    path = cache_dir() / f"{key}.exr"
+    how = {"kind": "cycles_native_box", "spp": spp, "frame": frame, "key": key}
+    if path.is_file():
+        return read_exr(path)[0][..., :3].astype(np.float64), dict(how, cached=True)
+    image = evaluator.render_native(spp, "BOX", 1.0, frame=frame)[..., :3].astype(np.float64)
+    write_exr(path, image, {"sampling_lab_reference": json.dumps(how)})
+    return image, dict(how, cached=False)

@@ -1,0 +1,124 @@
+"""A comparison run: several methods x spp counts of one scene into a results folder.
+
+Layout of a results folder (what boards and the study read):
+  DIR/reference.exr               the reference image (exact box integral or a cached render)
+  DIR/reference.json              how the reference was made
+  DIR/<method>_<spp>/image.exr    float32 linear, image.png sRGB, run.json (spec, errors, timings)
+A result whose run.json holds the same spec is reused, not rendered again.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+
+from .exr_io import read_exr, write_exr, write_png
+from .metrics import error_summary
+from .registry import METHODS, check_n, method
+from .render_job import RenderSpec, run_render
+
+
+def mode_for(method_name: str, mode: str) -> str:
+    """regular is the lecture's pixel-centre grid: the same pattern in every pixel."""
+    return "shared" if method_name == "regular" else mode
+
+
+def result_dir(out: Path, method_name: str, spp: int) -> Path:
+    return Path(out) / f"{method_name}_{spp}"
+
+
+def write_reference(out: Path, image: np.ndarray, how: dict) -> None:
+    write_exr(Path(out) / "reference.exr", image, {"sampling_lab_reference": json.dumps(how)})
+    write_png(Path(out) / "reference.png", image)
+    (Path(out) / "reference.json").write_text(json.dumps(how, indent=2))
+
+
+def load_reference(out: Path) -> np.ndarray:
+    path = Path(out) / "reference.exr"
+    if not path.is_file():
+        raise ValueError(f"results: {out} has no reference.exr; it is not a results folder")
+    return read_exr(path)[0][..., :3].astype(np.float64)
+
+
+def check_plan(methods: list[str], spps: list[int]) -> None:
+    for name in methods:
+        m = method(name)
+        for spp in spps:
+            check_n(m, spp, 2)
+
+
+def run_job(spec: RenderSpec, evaluator, folder: Path, reference: np.ndarray, progress=None) -> dict:
+    """Render one result (or reuse it), write its files, return its run record."""
+    folder.mkdir(parents=True, exist_ok=True)
+    record_path = folder / "run.json"
+    if record_path.is_file():
+        record = json.loads(record_path.read_text())
+        if record.get("spec") == asdict(spec):
+            return record
+    record_path.unlink(missing_ok=True)
+    before = dict(getattr(evaluator, "timing", {}))
+    t0 = time.perf_counter()
+    final = None
+    for state in run_render(spec, evaluator, checkpoint=folder / "checkpoint.npz", resume=True):
+        final = state
+        if progress and not state.get("done"):
+            progress(state)
+    seconds = time.perf_counter() - t0
+    image = final["image"]
+    errors = error_summary(image, reference)
+    timing = dict(final["timing"], total=seconds)
+    for key, value in getattr(evaluator, "timing", {}).items():
+        timing[key] = value - before.get(key, 0.0)
+    write_exr(folder / "image.exr", image, {"sampling_lab_method": spec.method, "sampling_lab_spp": spec.spp,
+                                            "sampling_lab_mode": spec.mode, "sampling_lab_filter": spec.filter,
+                                            "sampling_lab_seed": spec.seed, "sampling_lab_times": json.dumps(timing)})
+    write_png(folder / "image.png", image)
+    record = {"spec": asdict(spec), "label": METHODS[spec.method].label, "samples": final["stats"]["samples"],
+              "stats": final["stats"], "errors": errors, "timing_s": timing}
+    tmp = folder / ".run.json.partial"
+    tmp.write_text(json.dumps(record, indent=2))
+    os.replace(tmp, record_path)
+    (folder / "checkpoint.npz").unlink(missing_ok=True)
+    return record
+
+
+def run_comparison(scene: str, methods: list[str], spps: list[int], out: Path, evaluator, reference: np.ndarray,
+                   *, mode: str = "shift", filter_name: str = "box", seed: int = 0, width: int, height: int,
+                   pairs: list[tuple[str, int]] | None = None, progress=None):
+    """Yield one record per (method, spp) as it finishes; pairs overrides the full product."""
+    plan = pairs or [(m, k) for k in spps for m in methods]
+    check_plan(sorted({m for m, _ in plan}), sorted({k for _, k in plan}))
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    layout = {"scene": scene, "columns": list(dict.fromkeys(m for m, _ in plan)),
+              "rows": list(dict.fromkeys(k for _, k in plan)), "results": [f"{m}_{k}" for m, k in plan],
+              # A full methods x spp product is a grid; a hand-picked list is laid out in reading order.
+              "arrangement": "sequence" if pairs else "grid"}
+    (out / "board.json").write_text(json.dumps(layout, indent=2))
+    for name, spp in plan:
+        spec = RenderSpec(scene=scene, method=name, spp=spp, mode=mode_for(name, mode), filter=filter_name,
+                          seed=seed, width=width, height=height).validate()
+        yield run_job(spec, evaluator, result_dir(out, name, spp), reference, progress)
+
+
+def load_results(out: Path) -> tuple[dict, list[dict]]:
+    """(layout, records) of a results folder; each record gets 'folder'."""
+    out = Path(out)
+    layout_path = out / "board.json"
+    if not layout_path.is_file():
+        raise ValueError(f"results: {out} has no board.json; it is not a results folder")
+    layout = json.loads(layout_path.read_text())
+    records = []
+    for name in layout["results"]:
+        path = out / name / "run.json"
+        if not path.is_file():
+            raise ValueError(f"results: {out / name} is missing its run.json (unfinished run?)")
+        record = json.loads(path.read_text())
+        record["folder"] = str(out / name)
+        records.append(record)
+    return layout, records
