@@ -21,7 +21,8 @@ def progress(state) -> None:
 def scene_key(spec) -> str:
     from addon.core.scene_spec import scenes_dir
 
-    source = (scenes_dir() / f"{spec.name}.toml").read_bytes() if (scenes_dir() / f"{spec.name}.toml").is_file() else b""
+    path = scenes_dir() / f"{spec.name}.toml"
+    source = path.read_bytes() if path.is_file() else b""
     return hashlib.sha256(source + repr(spec.resolution).encode()).hexdigest()
 
 
