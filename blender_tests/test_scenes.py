@@ -158,3 +158,27 @@ def test_scene_script_saves_a_blend(tmp_path):
     bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "scene.py"), "nope", "--out", str(out)],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "scene: unknown 'nope'" in bad.stderr
+
+
+def test_every_classroom_preset_writes_its_png(tmp_path, installed_addon):
+    """All presets at the small size (the --list of scripts/classroom.py is the same registry)."""
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "classroom.py"), "--list"], capture_output=True,
+                          text=True)
+    assert done.returncode == 0, done.stderr
+    import json
+
+    names = [p["name"] for p in json.loads(done.stdout)]
+    assert {"checkerboard", "jaggies", "moire", "fence", "flicker", "wagon_wheel", "mitchell_incremental"} <= set(names)
+    assert {f"points_{m}" for m in ("regular", "random", "jitter", "semijitter", "nrooks", "hammersley", "halton",
+                                    "lp", "poisson", "best_candidate")} <= set(names)
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "classroom.py"), "all", "--small", "--out",
+                           str(tmp_path)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    from PIL import Image
+
+    for name in names:
+        png = tmp_path / f"{name}.png"
+        assert png.is_file(), name
+        pixels = np.asarray(Image.open(png).convert("RGB"))
+        assert pixels.std() > 5, name  # not blank
+    assert (tmp_path / "mitchell_incremental.blend").is_file()

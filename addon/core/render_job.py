@@ -19,7 +19,7 @@ import numpy as np
 from .accumulator import Accumulator
 from .decorrelation import PixelPattern, check_mode
 from .filters import check_filter
-from .registry import check_params, check_seed, method
+from .registry import check_n, check_params, check_seed, method
 
 CHECKPOINT_SECONDS = float(os.environ.get("SAMPLING_LAB_CHECKPOINT_SECONDS", "2.0"))
 MAX_SIDE = 8192
@@ -44,6 +44,7 @@ class RenderSpec:
         m = method(self.method)
         if not isinstance(self.spp, int) or not 1 <= self.spp <= 65536:
             raise ValueError(f"spp: must be an integer in [1, 65536], got {self.spp!r}")
+        check_n(m, self.spp, 2)  # e.g. jitter needs a square spp
         check_mode(self.mode)
         check_filter(self.filter, self.radius)
         check_seed(self.seed)

@@ -1,0 +1,106 @@
+"""One job runner for long work: a generator yielding progress, driven either by a modal timer
+(UI: progress bar, Esc cancels, Blender stays responsive) or by a plain loop (headless, where
+modal operators and timers never run)."""
+
+from __future__ import annotations
+
+import time
+
+import bpy
+
+
+def format_progress(state: dict) -> str:
+    eta = state.get("eta_s")
+    text = f"Sampling Lab: pass {state.get('pass', 0)}/{state.get('passes', '?')}"
+    if state.get("label"):
+        text = f"Sampling Lab: {state['label']} - pass {state.get('pass', 0)}/{state.get('passes', '?')}"
+    return text + (f", ETA {eta:.0f} s" if eta is not None else "")
+
+
+def step(job, state: dict) -> bool:
+    """Advance the job by one item; store its progress in state; False once it is finished."""
+    try:
+        state.update(next(job))
+        return True
+    except StopIteration:
+        return False
+
+
+class JobOperator:
+    """Mixin for operators whose work is make_job(context) -> generator of progress dicts."""
+
+    _timer = None
+    _job = None
+
+    def make_job(self, context):  # pragma: no cover - overridden
+        raise NotImplementedError
+
+    def finish(self, context, state: dict) -> None:
+        """Called once with the last progress state when the job completes."""
+
+    def _start(self, context):
+        try:
+            self._job = self.make_job(context)
+        except (ValueError, FileNotFoundError, RuntimeError) as exc:
+            self.report({"ERROR"}, str(exc))
+            return False
+        self._state = {}
+        return True
+
+    def _advance(self, context) -> str:
+        try:
+            running = step(self._job, self._state)
+        except (ValueError, FileNotFoundError, RuntimeError) as exc:
+            self.report({"ERROR"}, str(exc))
+            return "CANCELLED"
+        if running:
+            return "RUNNING"
+        self.finish(context, self._state)
+        return "FINISHED"
+
+    def execute(self, context):
+        """Synchronous path: headless, or when called from a script."""
+        if not self._start(context):
+            return {"CANCELLED"}
+        while True:
+            outcome = self._advance(context)
+            if outcome != "RUNNING":
+                return {outcome}
+
+    def invoke(self, context, event):
+        if bpy.app.background or context.window is None:
+            return self.execute(context)
+        if not self._start(context):
+            return {"CANCELLED"}
+        wm = context.window_manager
+        self._timer = wm.event_timer_add(0.05, window=context.window)
+        wm.progress_begin(0, 100)
+        wm.modal_handler_add(self)
+        self._started = time.perf_counter()
+        return {"RUNNING_MODAL"}
+
+    def modal(self, context, event):
+        wm = context.window_manager
+        if event.type == "ESC":
+            self._job.close()  # finished passes stay in the checkpoint
+            self._stop(context)
+            self.report({"WARNING"}, "Sampling Lab: cancelled; finished passes are kept in the checkpoint")
+            return {"CANCELLED"}
+        if event.type != "TIMER":
+            return {"PASS_THROUGH"}
+        outcome = self._advance(context)
+        passes = self._state.get("passes") or 1
+        wm.progress_update(int(100 * self._state.get("pass", 0) / passes))
+        context.workspace.status_text_set(format_progress(self._state))
+        if outcome == "RUNNING":
+            return {"RUNNING_MODAL"}
+        self._stop(context)
+        return {outcome}
+
+    def _stop(self, context):
+        wm = context.window_manager
+        if self._timer is not None:
+            wm.event_timer_remove(self._timer)
+            self._timer = None
+        wm.progress_end()
+        context.workspace.status_text_set(None)

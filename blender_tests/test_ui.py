@@ -1,0 +1,101 @@
+"""The UI: operators run headless, report bad input, the modal step works, settings persist."""
+
+import json
+
+import pytest
+
+
+@pytest.fixture
+def ui(installed_addon, fresh_blender, tmp_path):
+    bpy = fresh_blender
+    s = bpy.context.scene.sampling_lab
+    s.output_dir = str(tmp_path)
+    return bpy, s, tmp_path
+
+
+def test_operators_are_registered_and_searchable(installed_addon):
+    import bpy
+
+    for op in ("add_pattern", "add_alias_scene", "render", "render_comparison", "build_board", "export_board",
+               "classroom"):
+        rna = getattr(bpy.ops.sampling, op).get_rna_type()
+        assert rna.description, op  # the tooltip F3 search shows
+
+
+def test_render_operator_headless_writes_image(ui):
+    bpy, s, out = ui
+    bpy.ops.sampling.add_alias_scene(scene_name="edge")
+    scene = next(sc for sc in bpy.data.scenes if sc.get("sampling_lab_scene") == "edge")
+    scene.render.resolution_x, scene.render.resolution_y = 24, 16
+    scene.sampling_lab.output_dir = str(out)
+    scene.sampling_lab.method, scene.sampling_lab.spp = "jitter", 4
+    with bpy.context.temp_override(scene=scene):
+        assert bpy.ops.sampling.render() == {"FINISHED"}
+    assert (out / "render_jitter_4" / "image.exr").is_file()
+    assert "Sampling Lab Result" in bpy.data.images
+
+
+def test_bad_input_is_reported_not_raised_as_traceback(ui):
+    bpy, s, out = ui
+    s.method, s.spp = "jitter", 15
+    with pytest.raises(RuntimeError, match=r"n: jitter in 2-D needs n = K\^2"):
+        bpy.ops.sampling.render()  # an ERROR report (bpy.ops raises it as RuntimeError headless)
+    s.method, s.spp = "random", 4
+    with pytest.raises(RuntimeError, match="scene: has no camera"):
+        bpy.ops.sampling.render()
+    with pytest.raises(RuntimeError, match="results: .* not a results folder"):
+        bpy.ops.sampling.build_board(directory=str(out))
+    s.compare_methods, s.compare_spp = "jitter,nope", "1"
+    with pytest.raises(RuntimeError, match="method: unknown 'nope'"):
+        bpy.ops.sampling.render_comparison()
+    with pytest.raises(RuntimeError, match="board: the active scene is not a Sampling Lab board"):
+        bpy.ops.sampling.export_board()
+
+
+def test_comparison_board_and_export_operators(ui):
+    bpy, s, out = ui
+    s.scene_name, s.compare_methods, s.compare_spp = "zone_plate", "regular,jitter", "1,4"
+    assert bpy.ops.sampling.render_comparison() == {"FINISHED"}
+    folder = out / "compare_zone_plate"
+    assert json.loads((folder / "board.json").read_text())["results"] == ["regular_1", "jitter_1", "regular_4",
+                                                                          "jitter_4"]
+    assert bpy.ops.sampling.build_board(directory=str(folder)) == {"FINISHED"}
+    board = next(sc for sc in bpy.data.scenes if "sampling_lab_board" in sc)
+    with bpy.context.temp_override(scene=board):
+        assert bpy.ops.sampling.export_board() == {"FINISHED"}
+    assert (folder / "board.png").is_file() and (folder / "board.blend").is_file()
+
+
+def test_classroom_operator_and_add_pattern(ui):
+    bpy, s, out = ui
+    assert bpy.ops.sampling.classroom(preset="points_halton") == {"FINISHED"}
+    assert (out / "classroom" / "points_halton.png").is_file()
+    s.method, s.count, s.amplitude = "semijitter", 49, 0.3
+    assert bpy.ops.sampling.add_pattern() == {"FINISHED"}
+
+
+def test_modal_step_function_and_progress_text(installed_addon):
+    import importlib
+
+    jobs = importlib.import_module("bl_ext.user_default.sampling_lab.blender.jobs")
+
+    def job():
+        for k in range(1, 4):
+            yield {"pass": k, "passes": 3, "eta_s": 3 - k}
+
+    gen, state, steps = job(), {}, 0
+    while jobs.step(gen, state):
+        steps += 1
+    assert steps == 3 and state["pass"] == 3
+    assert jobs.format_progress({"pass": 2, "passes": 8, "eta_s": 4.0}) == "Sampling Lab: pass 2/8, ETA 4 s"
+
+
+def test_settings_live_in_the_blend(ui):
+    bpy, s, out = ui
+    s.method, s.spp, s.mode, s.filter = "poisson", 64, "rotate_shift", "mitchell"
+    path = out / "settings.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(path))
+    bpy.ops.wm.read_homefile(use_empty=True)
+    bpy.ops.wm.open_mainfile(filepath=str(path))
+    s2 = bpy.context.scene.sampling_lab
+    assert (s2.method, s2.spp, s2.mode, s2.filter) == ("poisson", 64, "rotate_shift", "mitchell")
