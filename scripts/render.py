@@ -14,6 +14,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 import _cli
+import numpy as np
 
 from addon.core import decorrelation, filters, registry
 from addon.core.render_job import RenderSpec, run_render
@@ -85,10 +86,52 @@ def make_evaluator(args, scene, spec):
     return CyclesEvaluator(scene)
 
 
+REFINEMENT = ("adaptive", "whitted")
+
+
+def refinement(args, evaluator, width, height, out: Path) -> dict:
+    """--method adaptive / whitted: only the requested samples are rendered."""
+    from addon.core import refinement_outputs
+    from addon.core.adaptive import AdaptiveSpec, adaptive_render, half_spp_image
+    from addon.core.exr_io import write_png
+    from addon.core.render_job import finish
+    from addon.core.whitted import WhittedSpec, whitted_render
+
+    frame = args.frame
+    if args.method == "whitted":
+        final = finish(whitted_render(WhittedSpec(args.depth, args.threshold), evaluator, width, height, frame))
+        spp_map = final["sample_map"]
+        stats = {"computed": final["total"], "possible": final["possible"], "per_phase": final["counts"]}
+    else:
+        weights = {}
+        for item in (args.criterion or "contrast").split(","):
+            name, _, weight = item.partition(":")
+            weights[name.strip()] = float(weight) if weight else 1.0
+        spec = AdaptiveSpec(base=args.base, initial=args.initial, max_spp=args.max_spp, budget=args.budget,
+                            threshold=args.threshold, criteria=weights, seed=args.seed)
+        final = finish(adaptive_render(spec, evaluator, width, height, frame))
+        spp_map, stats = final["spp_map"], dict(final["stats"], phases=final["phases"])
+        one = np.asarray(evaluator.render_points(*_centres(width, height), frame))[:, :3].reshape(height, width, 3)
+        half = half_spp_image(evaluator, width, height, frame)
+        write_png(out / "figure.png", srgb8=refinement_outputs.four_panels(one, half, final["image"], spp_map,
+                                                                           stats=final["stats"]))
+    write_png(out / "spp_map.png", srgb8=refinement_outputs.resampling_map(spp_map))
+    return {"image": final["image"], "stats": stats}
+
+
+def _centres(width, height):
+    rows, cols = np.indices((height, width))
+    pix = np.stack([cols.ravel(), rows.ravel()], axis=1)
+    return pix, np.full((len(pix), 2), 0.5)
+
+
 def main(args) -> int:
     from addon.core.exr_io import write_exr, write_png
 
-    registry.method(args.method)
+    if args.method not in REFINEMENT:
+        registry.method(args.method)
+    else:
+        registry.method(args.base)
     out = Path(args.out)
     res = parse_resolution(args.resolution)
     if res and not all(1 <= v <= 8192 for v in res):
@@ -104,9 +147,25 @@ def main(args) -> int:
         width, height = effective_resolution(scene)
     else:
         width, height = spec.width, spec.height
+    frame = args.frame if args.frame is not None else (spec.frame if spec else 1)
+    if args.threshold is None:
+        args.threshold = 0.1 if args.method == "whitted" else 1.0
+    if args.method in REFINEMENT:
+        (out / "run.json").unlink(missing_ok=True)
+        t0 = time.perf_counter()
+        args.frame = frame
+        with make_evaluator(args, scene, spec) as evaluator:
+            result = refinement(args, evaluator, width, height, out)
+        write_exr(out / "image.exr", result["image"], {"sampling_lab_method": args.method})
+        write_png(out / "image.png", result["image"])
+        record = {"method": args.method, "scene": args.scene, "stats": result["stats"],
+                  "seconds": time.perf_counter() - t0, "args": {k: v for k, v in vars(args).items()}}
+        (out / "run.json").write_text(json.dumps(record, indent=2, default=str))
+        if not args.quiet:
+            print(json.dumps({"out": str(out), "stats": result["stats"]}, default=str))
+        return 0
     run = RenderSpec(scene=args.scene, method=args.method, spp=args.spp, mode=args.mode, filter=args.filter,
-                     radius=args.radius, seed=args.seed, width=width, height=height,
-                     frame=args.frame if args.frame is not None else (spec.frame if spec else 1),
+                     radius=args.radius, seed=args.seed, width=width, height=height, frame=frame,
                      time_samples=args.time_samples, params=_cli.parse_params(args.param)).validate()
     (out / "run.json").unlink(missing_ok=True)  # run.json marks a complete result
     t0 = time.perf_counter()
@@ -140,7 +199,17 @@ def main(args) -> int:
 def build_parser():
     p = _cli.parser("Render a scene with Sampling Lab's sample positions.", prog="render.py")
     p.add_argument("--scene", required=True, help="scene name from scenes/ or a .blend file")
-    p.add_argument("--method", default="jitter", help=f"one of: {', '.join(registry.METHODS)}")
+    p.add_argument("--method", default="jitter",
+                   help=f"one of: {', '.join(registry.METHODS)}, or adaptive / whitted")
+    p.add_argument("--base", default="sobol", help="adaptive: the base pattern (a registry name)")
+    p.add_argument("--criterion", default="contrast",
+                   help="adaptive: comma-separated criteria with optional weights, e.g. contrast,object_id:2")
+    p.add_argument("--budget", type=int, default=0, help="adaptive: total samples (0: a quarter of max-spp)")
+    p.add_argument("--initial", type=int, default=2, help="adaptive: phase-1 samples per pixel (1-5)")
+    p.add_argument("--max-spp", type=int, default=64, help="adaptive: per-pixel cap")
+    p.add_argument("--depth", type=int, default=2, help="whitted: maximum subdivision depth (0-8)")
+    p.add_argument("--threshold", type=float, default=None,
+                   help="adaptive: score threshold (default 1); whitted: value difference (default 0.1)")
     p.add_argument("--spp", type=int, default=16)
     p.add_argument("--mode", default="shift", choices=decorrelation.MODES)
     p.add_argument("--filter", default="box", choices=list(filters.FILTERS))

@@ -141,6 +141,60 @@ def _reveal_animation(points: np.ndarray, blend_path: Path, frames: int) -> None
     bpy.data.scenes.remove(scene)
 
 
+def _cycles_scene(name: str, resolution):
+    from .evaluator import CyclesEvaluator
+    from .scene_builder import build_scene
+
+    spec = load_scene(name)
+    spec.resolution = resolution
+    return spec, CyclesEvaluator(build_scene(spec))
+
+
+def _adaptive(out: Path, small: bool) -> Path:
+    """The lecture's adaptive example: 1 spp | 1/2 spp | adaptive | map of the resampling."""
+    from ..core.adaptive import AdaptiveSpec, adaptive_render, half_spp_image
+    from ..core.refinement_outputs import four_panels
+
+    spec, ev = _cycles_scene("edge", (48, 32) if small else (96, 64))
+    w, h = spec.width, spec.height
+    with ev:
+        rows, cols = np.indices((h, w))
+        centres = np.stack([cols.ravel(), rows.ravel()], axis=1)
+        one = ev.render_points(centres, np.full((w * h, 2), 0.5))[:, :3].reshape(h, w, 3)
+        half = half_spp_image(ev, w, h)
+        result = finish(adaptive_render(AdaptiveSpec(base="sobol", initial=2, budget=w * h * 6,
+                                                     criteria={"contrast": 1.0, "gradient": 0.5}), ev, w, h))
+    path = out / "adaptive.png"
+    write_png(path, srgb8=four_panels(one, half, result["image"], result["spp_map"], 2 if small else 4,
+                                      result["stats"]))
+    return path
+
+
+def _whitted(out: Path, small: bool) -> Path:
+    """Whitted's recursive refinement: the samples of phases I, II, III over the image."""
+    from PIL import Image, ImageDraw
+
+    from ..core.whitted import WhittedSpec, whitted_render
+
+    spec, ev = _cycles_scene("edge", (12, 8) if small else (24, 16))
+    with ev:
+        result = finish(whitted_render(WhittedSpec(depth=2, threshold=0.2), ev, spec.width, spec.height))
+    factor = 16 if small else 32
+    canvas = Image.fromarray(figures.magnify(srgb_bytes(result["image"]), factor))
+    draw = ImageDraw.Draw(canvas)
+    unit = 2 ** 3
+    colours = {1: (30, 90, 255), 2: (20, 180, 60), 3: (240, 60, 30)}
+    for x, y, phase in result["samples"]:
+        cx, cy = x / unit * factor, y / unit * factor
+        r = 4 - phase
+        draw.ellipse([cx - r, cy - r, cx + r, cy + r], fill=colours[phase])
+    counts = " + ".join(str(c) for c in result["counts"])
+    label = f"phases I (blue), II (green), III (red): {counts} = {result['total']} of {result['possible']} samples"
+    path = out / "whitted.png"
+    write_png(path, srgb8=figures.grid([[np.asarray(canvas)], [figures.text_image(label, canvas.width)]]))
+    return path
+
+
 PRESETS: dict[str, Preset] = {}
 
 
@@ -176,6 +230,8 @@ for _name in ("regular", "random", "jitter", "semijitter", "nrooks", "hammersley
               "best_candidate"):
     _add(f"points_{_name}", f"Point set: {METHODS[_name].label}, with its periodogram", _point_set(_name))
 _add("mitchell_incremental", "Mitchell's incremental demo: 10, 40, 160, 640, 2560 samples", _mitchell_incremental)
+_add("adaptive", "Adaptive refinement: 1 spp | 1/2 spp | adaptive | map", _adaptive)
+_add("whitted", "Whitted's recursive refinement: phases I, II, III", _whitted)
 
 
 def run_preset(name: str, out_dir, small: bool = False) -> Path:

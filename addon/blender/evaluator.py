@@ -24,6 +24,7 @@ from ..core.exr_io import read_exr, write_positions_exr
 SHADER_PATH = Path(__file__).with_name("film_camera.osl")
 MAX_BATCH_PIXELS = 1 << 22  # 4 Mpx per batched render
 MAX_SIDE = 16384
+MIN_SIDE = 4  # smaller renders come out 4 px wide anyway
 
 
 def _ensure_oslquery_importable() -> None:
@@ -160,6 +161,37 @@ class CyclesEvaluator:
             self.scratch.rmdir()
         return False
 
+    def _render_with_ids(self, frame, subframe) -> tuple[np.ndarray, np.ndarray]:
+        """One render written as a multilayer EXR: Combined RGB and the Object / Material Index passes."""
+        import OpenEXR
+
+        sc, s = self.scene, _Settings()
+        layer = sc.view_layers[0]
+        s.set(layer, "use_pass_object_index", True)
+        s.set(layer, "use_pass_material_index", True)
+        s.set(sc.render.image_settings, "media_type", "MULTI_LAYER_IMAGE")
+        try:
+            self.counter += 1
+            path = self.scratch / f"pass_{self.counter}.exr"
+            sc.render.filepath = str(path)
+            if frame is not None:
+                sc.frame_set(int(frame), subframe=float(subframe))
+            t = time.perf_counter()
+            with quiet_stdout(), bpy.context.temp_override(scene=sc):
+                bpy.ops.render.render(write_still=True)
+            self.timing["cycles"] += time.perf_counter() - t
+            t = time.perf_counter()
+            with OpenEXR.File(str(path)) as f:
+                planes = {name: ch.pixels.copy() for part in f.parts for name, ch in part.channels.items()}
+            path.unlink(missing_ok=True)
+            self.timing["read"] += time.perf_counter() - t
+        finally:
+            s.restore()
+        combined = next(v for k, v in planes.items() if k.endswith("Combined"))[..., :3]
+        ids = np.stack([next(v for k, v in planes.items() if k.endswith(f"{name}.X"))
+                        for name in ("Object Index", "Material Index")], axis=-1)
+        return combined, ids
+
     def _render(self, frame=None, subframe: float = 0.0) -> np.ndarray:
         sc = self.scene
         if frame is not None:
@@ -240,16 +272,18 @@ class CyclesEvaluator:
 
     # -- public API ----------------------------------------------------------------------
     def render_points(self, pixel_xy: np.ndarray, offsets: np.ndarray, frame=None, subframe=0.0,
-                      layout: tuple[int, int] | None = None) -> np.ndarray:
+                      layout: tuple[int, int] | None = None, with_ids: bool = False):
         """Values at film positions pixel + offset: pixel_xy (N, 2) ints (col, row), offsets (N, 2).
+
+        with_ids also returns (N, 2) object and material pass indices of what each sample hit.
 
         Renders ceil(N / side) rows of a compact strip; cost grows with N. layout=(w, h) fixes
         the strip so that a batch of whole frames maps tile by tile (see render_passes).
         """
         n = len(pixel_xy)
-        if layout is None:
-            side = min(MAX_SIDE, max(1, int(math.ceil(math.sqrt(n)))))
-            layout = (side, int(math.ceil(n / side)))
+        if layout is None:  # Blender renders at least 4 x 4 pixels
+            side = min(MAX_SIDE, max(MIN_SIDE, int(math.ceil(math.sqrt(n)))))
+            layout = (side, max(MIN_SIDE, int(math.ceil(n / side))))
         w, h = layout
         if w * h < n:
             raise ValueError("layout: too small for the points")
@@ -262,9 +296,16 @@ class CyclesEvaluator:
         write_positions_exr(tex_path, tex.reshape(h, w, 4))
         self.timing["write_positions"] += time.perf_counter() - t
         self._custom_camera("positions", SHADER_PATH.read_text(), {"positions": str(tex_path)})
+        r = self.scene.render
+        saved = (r.resolution_x, r.resolution_y)
+        r.resolution_x, r.resolution_y = w, h
         try:
-            pixels = self._render_at(w, h, frame, subframe)
+            if with_ids:
+                pixels, ids = self._render_with_ids(frame, subframe)
+                return pixels.reshape(h * w, -1)[:n], ids.reshape(h * w, 2)[:n]
+            pixels = self._render(frame, subframe)
         finally:
+            r.resolution_x, r.resolution_y = saved
             tex_path.unlink(missing_ok=True)
         return pixels.reshape(h * w, -1)[:n]
 
