@@ -73,9 +73,10 @@ class _Settings:
         self.saved.clear()
 
 
-def film_frame(scene, cam_obj) -> dict:
-    """Film pixel (x right, y down from the top-left corner) -> camera-space point (z forward, y up)."""
-    w, h = effective_resolution(scene)
+def film_frame(scene, cam_obj, w: int, h: int) -> dict:
+    """Film pixel (x right, y down from the top-left corner) -> camera-space point (z forward, y up).
+
+    The scene's resolution must have the aspect of w x h (it may be an integer multiple)."""
     corners = [np.array(v, dtype=np.float64) for v in cam_obj.data.view_frame(scene=scene)]
     top_right, _bottom_right, bottom_left, top_left = corners
     for v in corners:
@@ -89,6 +90,9 @@ def film_frame(scene, cam_obj) -> dict:
 
 
 def effective_resolution(scene) -> tuple[int, int]:
+    """The image size in pixels; scene files below Blender's 4 px minimum keep theirs in a property."""
+    if "sampling_lab_resolution" in scene:
+        return tuple(int(v) for v in scene["sampling_lab_resolution"])
     r = scene.render
     return (max(1, r.resolution_x * r.resolution_percentage // 100),
             max(1, r.resolution_y * r.resolution_percentage // 100))
@@ -120,7 +124,11 @@ class CyclesEvaluator:
         self.scratch = scratch_dir()
         for layer in sc.view_layers:
             layer.update()  # matrices of freshly built objects are evaluated only now
-        self.frame = film_frame(sc, sc.camera)
+        scale = math.ceil(MIN_SIDE / min(self.width, self.height)) if self.tiny else 1
+        s.set(sc.render, "resolution_percentage", 100)
+        s.set(sc.render, "resolution_x", self.width * scale)  # same aspect, at least 4 px a side
+        s.set(sc.render, "resolution_y", self.height * scale)
+        self.frame = film_frame(sc, sc.camera, self.width, self.height)
         self._source_camera = sc.camera
         s.set(sc, "camera", sc.camera)  # restored after the film cameras took its place
         cy, r = sc.cycles, sc.render
@@ -131,9 +139,6 @@ class CyclesEvaluator:
                             ("shading_system", False)):
             s.set(cy, attr, value)
         s.set(r, "use_persistent_data", True)
-        s.set(r, "resolution_percentage", 100)
-        s.set(r, "resolution_x", self.width)
-        s.set(r, "resolution_y", self.height)
         s.set(r, "film_transparent", False)
         s.set(r, "use_compositing", False)
         s.set(r, "use_sequencer", False)
@@ -314,9 +319,15 @@ class CyclesEvaluator:
                           * (MAX_SIDE // self.height)))
 
     def _tiles(self, b: int) -> tuple[int, int]:
+        """Tile grid for b passes; at least 4 x 4 pixels (Blender's smallest render), extra tiles empty."""
         h, w = self.height, self.width
-        tiles_x = max(1, min(b, MAX_SIDE // w, int(math.ceil(math.sqrt(b * h / w)))))
-        return tiles_x, int(math.ceil(b / tiles_x))
+        tiles_x = max(1, min(b, MAX_SIDE // w, int(math.ceil(math.sqrt(b * h / w)))), math.ceil(MIN_SIDE / w))
+        return tiles_x, max(int(math.ceil(b / tiles_x)), math.ceil(MIN_SIDE / h))
+
+    @property
+    def tiny(self) -> bool:
+        """Below 4 px a side Blender renders 4 px anyway: the scene camera cannot be used directly."""
+        return self.width < MIN_SIDE or self.height < MIN_SIDE
 
     def _untile(self, values: np.ndarray, b: int, tiles_x: int, tiles_y: int) -> np.ndarray:
         """(tiles_y*H, tiles_x*W, C) -> (b, H, W, C), tile k at row k // tiles_x, column k % tiles_x."""
@@ -362,6 +373,9 @@ class CyclesEvaluator:
 
     def render_shared(self, offset, frame=None, subframe=0.0) -> np.ndarray:
         """One pass with the same offset (x right, y down) in every pixel, via the camera shift."""
+        if self.tiny:
+            off = np.broadcast_to(np.asarray(offset, dtype=np.float64), (1, self.height, self.width, 2))
+            return self.render_passes(np.ascontiguousarray(off), frame, subframe)[0]
         self._use_scene_camera()
         cam = self.scene.camera.data
         r = self.scene.render
@@ -384,6 +398,9 @@ class CyclesEvaluator:
     def render_native(self, spp: int, filter_type: str = "BOX", filter_width: float = 1.0, seed: int = 0,
                       frame=None) -> np.ndarray:
         """Cycles' own sampler at spp samples per pixel (the user's alternative, and the reference)."""
+        if self.tiny:
+            raise ValueError(f"resolution: Cycles' own renders need at least {MIN_SIDE}x{MIN_SIDE} pixels, "
+                             f"got {self.width}x{self.height}")
         self._use_scene_camera()
         cy = self.scene.cycles
         saved = (cy.samples, cy.pixel_filter_type, cy.filter_width, cy.seed)

@@ -259,6 +259,10 @@ def build_scene(name_or_spec, scene=None):
     r = scene.render
     r.engine = "CYCLES"
     r.resolution_x, r.resolution_y, r.resolution_percentage = spec.width, spec.height, 100
+    if min(spec.width, spec.height) < 4:  # Blender clamps to 4 px; the evaluator reads the true size
+        scene["sampling_lab_resolution"] = [spec.width, spec.height]
+        scale = math.ceil(4 / min(spec.width, spec.height))
+        r.resolution_x, r.resolution_y = spec.width * scale, spec.height * scale
     r.fps = spec.fps
     scene.frame_start, scene.frame_end = spec.frame_range
     scene.frame_current = spec.frame

@@ -1,0 +1,80 @@
+"""One study point as an independent job (serial, or on a Dask worker: one Blender state per
+worker process). The twin path needs no Blender; the Cycles path imports bpy when it runs."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict
+
+import numpy as np
+
+from ..core.metrics import error_summary
+from ..core.study import NATIVE, StudyPoint, alias_energy
+
+_REFERENCES: dict = {}
+
+
+def reference_for(spec, evaluator, kind: str) -> np.ndarray:
+    """Exact box integral where the twin has one, else a cached high-spp estimate."""
+    key = (spec.name, spec.resolution, kind)
+    if key not in _REFERENCES:
+        exact = evaluator.box_integral() if kind == "twin" else None
+        if exact is None and kind == "twin":
+            from ..core.render_job import RenderSpec, finish, run_render
+
+            exact = finish(run_render(RenderSpec(scene=spec.name, method="jitter", spp=4096, mode="shift", seed=987,
+                                                 width=spec.width, height=spec.height), evaluator))["image"]
+        elif exact is None:
+            from .reference import native_reference
+
+            exact, _ = native_reference(evaluator, spec.name + repr(spec.resolution), 4096)
+        _REFERENCES[key] = exact
+    return _REFERENCES[key]
+
+
+def run_point(point: StudyPoint) -> dict:
+    """One study point; imports bpy only for the Cycles evaluator (one Blender state per process)."""
+    from ..core.render_job import RenderSpec, run_render
+    from ..core.scene_spec import load_scene
+
+    spec = load_scene(point.scene)
+    if point.resolution:
+        spec.resolution = tuple(point.resolution)
+    t0 = time.perf_counter()
+    if point.evaluator == "twin":
+        from ..core.twins import TwinEvaluator
+
+        evaluator, scene = TwinEvaluator(spec), None
+    else:
+        from .evaluator import CyclesEvaluator
+        from .scene_builder import build_scene
+
+        scene = build_scene(spec)
+        evaluator = CyclesEvaluator(scene)
+    with evaluator:
+        reference = reference_for(spec, evaluator, point.evaluator)
+        t1 = time.perf_counter()
+        if point.method == NATIVE:
+            image = evaluator.render_native(point.spp, "BOX", 1.0, seed=point.seed)[..., :3].astype(np.float64)
+            timing = {"generation": 0.0, "render": time.perf_counter() - t1, "accumulate": 0.0}
+        else:
+            mode = "shared" if point.method == "regular" else point.mode
+            run = RenderSpec(scene=point.scene, method=point.method, spp=point.spp, mode=mode, seed=point.seed,
+                             width=spec.width, height=spec.height, frame=spec.frame)
+            final = None
+            for final in run_render(run, evaluator):
+                pass
+            image, timing = final["image"], final["timing"]
+    if scene is not None:
+        import bpy
+
+        bpy.data.scenes.remove(scene)
+    record = dict(asdict(point), key=point.key, **error_summary(image, reference),
+                  alias_energy=alias_energy(image, reference, spec),
+                  time_generation=timing["generation"], time_render=timing["render"],
+                  time_accumulate=timing["accumulate"],
+                  time_total=timing["generation"] + timing["render"] + timing["accumulate"],
+                  setup_seconds=t1 - t0)
+    return record
+
+

@@ -1,0 +1,173 @@
+"""The study: speed against error over scenes x methods x spp x seeds.
+
+Each point is one independent job (addon.blender.study_point.run_point), so a sweep can run serially or on Dask
+workers. Points are appended to DIR/points.jsonl as they finish; a restarted study skips
+the keys already there (resume). Summaries: convergence slopes with confidence intervals,
+CSV/JSON tables, plots and a Markdown table of which method reaches an error first.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+NATIVE = "cycles_native"  # Cycles' own sampler as a row of its own (Cycles evaluator only)
+
+
+@dataclass(frozen=True)
+class StudyPoint:
+    scene: str
+    method: str
+    spp: int
+    seed: int
+    evaluator: str = "twin"
+    mode: str = "shift"
+    resolution: tuple | None = None
+
+    @property
+    def key(self) -> str:
+        return f"{self.scene}|{self.method}|{self.spp}|{self.seed}|{self.evaluator}|{self.mode}|{self.resolution}"
+
+
+def plan(scenes, methods, spps, seeds: int, evaluator: str, mode: str = "shift", resolution=None) -> list[StudyPoint]:
+    from .registry import check_n, method
+
+    points = []
+    for scene in scenes:
+        for name in methods + ([NATIVE] if evaluator == "cycles" else []):
+            for spp in spps:
+                if name != NATIVE:
+                    try:
+                        check_n(method(name), spp, 2)
+                    except ValueError:
+                        continue  # e.g. jitter at a non-square spp: not part of the grid
+                for seed in range(seeds):
+                    points.append(StudyPoint(scene, name, spp, seed, evaluator, mode, resolution))
+    return points
+
+
+def alias_energy(image: np.ndarray, reference: np.ndarray, spec) -> float | None:
+    """Zone plate only: RMS of the low-passed difference where the rings pass Nyquist, i.e.
+    the energy of wrong low-frequency rings that the box-filtered reference does not have."""
+    if spec.kind != "zone_plate":
+        return None
+    from scipy.ndimage import gaussian_filter
+
+    diff = (np.asarray(image) - reference).mean(axis=2)
+    low = gaussian_filter(diff, sigma=2.0)
+    m = max(spec.width, spec.height)
+    pixel = spec.camera.ortho_scale / m
+    rows, cols = np.indices(diff.shape)
+    x = (cols + 0.5 - spec.width / 2) * pixel - spec.params["centre"][0]
+    y = (spec.height / 2 - rows - 0.5) * pixel - spec.params["centre"][1]
+    beyond = spec.params["k"] * np.hypot(x, y) / math.pi > 0.5 / pixel  # local frequency > Nyquist
+    return float(np.sqrt(np.mean(low[beyond] ** 2))) if beyond.any() else 0.0
+
+
+def load_points(path: Path) -> list[dict]:
+    if not Path(path).is_file():
+        return []
+    out = []
+    for line in Path(path).read_text().splitlines():
+        if line.strip():
+            try:
+                out.append(json.loads(line))
+            except json.JSONDecodeError:  # a line cut by an interruption: recomputed
+                continue
+    return out
+
+
+def fit_slopes(records: list[dict], metric: str = "rmse") -> list[dict]:
+    """Per (scene, method): least-squares slope of log error vs log spp, with a 95% interval."""
+    from scipy import stats
+
+    groups: dict = {}
+    for r in records:
+        groups.setdefault((r["scene"], r["method"]), []).append(r)
+    out = []
+    for (scene, name), rows in sorted(groups.items()):
+        spps = sorted({r["spp"] for r in rows})
+        if len(spps) < 3:
+            continue
+        x = np.log([r["spp"] for r in rows])
+        y = np.log([max(r[metric], 1e-300) for r in rows])
+        fit = stats.linregress(x, y)
+        t = stats.t.ppf(0.975, len(rows) - 2) if len(rows) > 2 else float("nan")
+        out.append({"scene": scene, "method": name, "slope": fit.slope, "ci95": t * fit.stderr,
+                    "points": len(rows)})
+    return out
+
+
+def first_to_reach(records: list[dict], target: float) -> list[dict]:
+    """Per scene: the method reaching mean RMSE <= target in the least mean time."""
+    by: dict = {}
+    for r in records:
+        by.setdefault((r["scene"], r["method"], r["spp"]), []).append(r)
+    best: dict = {}
+    for (scene, name, spp), rows in by.items():
+        err = float(np.mean([r["rmse"] for r in rows]))
+        secs = float(np.mean([r["time_total"] for r in rows]))
+        if err <= target and (scene not in best or secs < best[scene]["seconds"]):
+            best[scene] = {"scene": scene, "method": name, "spp": spp, "rmse": err, "seconds": secs}
+    return [best[s] for s in sorted(best)]
+
+
+def write_outputs(records: list[dict], out: Path, target: float) -> dict:
+    import csv
+
+    out = Path(out)
+    records = sorted(records, key=lambda r: (r["scene"], r["method"], r["spp"], r["seed"]))
+    (out / "points.json").write_text(json.dumps(records, indent=1))
+    with open(out / "points.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(records[0]))
+        writer.writeheader()
+        writer.writerows(records)
+    slopes = fit_slopes(records)
+    winners = first_to_reach(records, target)
+    (out / "slopes.json").write_text(json.dumps(slopes, indent=1))
+    lines = ["# Study summary", "", f"Target RMSE: {target}", "",
+             "| scene | first method to reach the target | spp | RMSE | seconds |", "|---|---|---|---|---|"]
+    lines += [f"| {w['scene']} | {w['method']} | {w['spp']} | {w['rmse']:.4f} | {w['seconds']:.3f} |" for w in winners]
+    lines += ["", "| scene | method | slope of log RMSE vs log spp | 95% CI | points |", "|---|---|---|---|---|"]
+    lines += [f"| {s['scene']} | {s['method']} | {s['slope']:.3f} | ±{s['ci95']:.3f} | {s['points']} |"
+              for s in slopes]
+    (out / "summary.md").write_text("\n".join(lines) + "\n")
+    _plots(records, out)
+    return {"slopes": slopes, "winners": winners}
+
+
+def _plots(records: list[dict], out: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    for scene in sorted({r["scene"] for r in records}):
+        rows = [r for r in records if r["scene"] == scene]
+        fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+        for name in sorted({r["method"] for r in rows}):
+            by_spp: dict = {}
+            for r in rows:
+                if r["method"] == name:
+                    by_spp.setdefault(r["spp"], []).append(r)
+            spps = sorted(by_spp)
+            err = [np.mean([r["rmse"] for r in by_spp[s]]) for s in spps]
+            secs = [np.mean([r["time_total"] for r in by_spp[s]]) for s in spps]
+            style = {"color": "black", "linestyle": "--", "linewidth": 2} if name == NATIVE else {}
+            axes[0].loglog(spps, err, marker="o", label=name, **style)
+            axes[1].loglog(secs, err, marker="o", label=name, **style)
+        axes[0].set_xlabel("samples per pixel")
+        axes[1].set_xlabel("seconds")
+        for ax in axes:
+            ax.set_ylabel("RMSE (linear)")
+            ax.grid(True, which="both", alpha=0.3)
+        axes[0].set_title(f"{scene}: error vs spp")
+        axes[1].set_title(f"{scene}: error vs time")
+        axes[1].legend(fontsize=7)
+        fig.tight_layout()
+        fig.savefig(out / f"plot_{scene}.png", dpi=90)
+        plt.close(fig)

@@ -1,0 +1,76 @@
+"""The study: a small grid inside the suite, resume, and a Dask LocalCluster that loses a worker."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+
+import pytest
+from conftest import ROOT
+
+SMALL = ["--scenes", "edge,zone_plate", "--methods", "random,jitter,halton,poisson,best_candidate",
+         "--spp", "1,4,16,64", "--seeds", "2"]
+
+
+@pytest.fixture(scope="module")
+def small_study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("study")
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), *SMALL, "--out", str(out)],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    return out, json.loads(done.stdout)
+
+
+def test_small_study_outputs_and_plausible_slopes(small_study):
+    out, summary = small_study
+    for name in ("points.csv", "points.json", "slopes.json", "summary.md", "plot_edge.png", "plot_zone_plate.png"):
+        assert (out / name).is_file(), name
+    records = json.loads((out / "points.json").read_text())
+    assert len(records) == 2 * 5 * 4 * 2  # 2 scenes x 5 methods x 4 spp x 2 seeds
+    for r in records:
+        assert r["rmse"] > 0 and r["time_total"] > 0 and r["delta_e_p95"] >= 0 and r["max_error"] >= r["rmse"]
+        assert (r["alias_energy"] is not None) == (r["scene"] == "zone_plate")
+    slopes = {(s["scene"], s["method"]): s for s in summary["slopes"]}
+    for scene in ("edge", "zone_plate"):
+        assert -0.7 < slopes[(scene, "random")]["slope"] < -0.3  # Monte Carlo: about -0.5
+        assert slopes[(scene, "jitter")]["slope"] < slopes[(scene, "random")]["slope"]  # jitter converges faster
+    assert "| scene | method | slope" in (out / "summary.md").read_text()
+
+
+def test_study_resumes_without_recomputing(small_study, tmp_path):
+    out, _ = small_study
+    lines = (out / "points.jsonl").read_text().splitlines()
+    resumed = tmp_path / "resumed"
+    resumed.mkdir()
+    (resumed / "points.jsonl").write_text("\n".join(lines[:-5]) + "\n" + lines[-5][:20])  # cut mid-line
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), *SMALL, "--out", str(resumed)],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert f"{len(lines) - 5} already done, 5 to run" in done.stderr
+    a = {r["key"]: r["rmse"] for r in json.loads((out / "points.json").read_text())}
+    b = {r["key"]: r["rmse"] for r in json.loads((resumed / "points.json").read_text())}
+    assert a == b  # same seed, same bits
+
+
+def test_dask_local_cluster_survives_a_killed_worker():
+    from distributed import Client, LocalCluster, as_completed
+
+    from addon.blender.study_point import run_point
+    from addon.core.study import plan
+
+    os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
+    points = plan(["edge"], ["random", "jitter"], [1024, 4096], 2, "twin")
+    serial = {p.key: run_point(p)["rmse"] for p in points}
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
+            Client(cluster) as client:
+        pids = client.run(os.getpid)
+        futures = [client.submit(run_point, p, pure=False, retries=3) for p in points]
+        results, killed = {}, False
+        for future in as_completed(futures):
+            record = future.result()
+            results[record["key"]] = record["rmse"]
+            if not killed:
+                os.kill(next(iter(pids.values())), signal.SIGKILL)  # a lost worker mid-run
+                killed = True
+    assert killed and results == serial

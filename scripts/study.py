@@ -1,0 +1,130 @@
+"""Speed against error: scenes x methods x spp x seeds, serial or on Dask workers.
+
+  .venv/bin/python scripts/study.py --out out/study                      # the default study
+  .venv/bin/python scripts/study.py --scenes edge,zone_plate --methods random,jitter \\
+      --spp 1,4,16,64 --seeds 2 --workers 2 --out out/small              # a LocalCluster of 2 processes
+  .venv/bin/python scripts/study.py ... --scheduler tcp://host:8786      # an existing Dask cluster
+
+DIR/points.jsonl grows as points finish; rerunning skips finished points (resume).
+Outputs: points.csv, points.json, slopes.json, summary.md, plot_<scene>.png.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+import _cli
+
+DEFAULT_SCENES = "checkerboard,edge,zone_plate"
+DEFAULT_METHODS = "regular,random,jitter,nrooks,halton,hammersley,sobol,poisson,best_candidate"
+DEFAULT_SPP = "1,4,16,64,256,1024"
+
+
+def progress(done: int, total: int, started: float) -> None:
+    rate = done / max(time.perf_counter() - started, 1e-9)
+    eta = (total - done) / rate if rate > 0 else float("inf")
+    filled = int(30 * done / max(total, 1))
+    sys.stderr.write(f"\r[{'#' * filled}{'.' * (30 - filled)}] {done}/{total} points  ETA {eta:.0f} s ")
+    sys.stderr.flush()
+
+
+def run_serial(points, sink, started, total, already):
+    from addon.blender.study_point import run_point
+
+    for i, point in enumerate(points, start=1):
+        sink(run_point(point))
+        progress(already + i, total, started)
+
+
+def run_dask(points, sink, started, total, already, workers: int, scheduler: str | None):
+    from distributed import Client, LocalCluster, as_completed
+
+    from addon.blender.study_point import run_point
+
+    # Worker processes start fresh: make the checkout importable there.
+    os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(_cli.ROOT), os.environ.get("PYTHONPATH")]))
+    cluster = None
+    if scheduler:
+        client = Client(scheduler)
+    else:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    try:
+        futures = [client.submit(run_point, p, key=f"point-{i}-{abs(hash(p.key))}", pure=False, retries=3)
+                   for i, p in enumerate(points)]
+        for done, future in enumerate(as_completed(futures), start=1):
+            sink(future.result())  # a lost worker's point is rescheduled by Dask; only it is recomputed
+            progress(already + done, total, started)
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def main(args) -> int:
+    from addon.core.study import load_points, plan, write_outputs
+
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    resolution = None
+    if args.resolution:
+        from render import parse_resolution
+
+        resolution = parse_resolution(args.resolution)
+    from addon.core.registry import method
+    from addon.core.scene_spec import load_scene
+
+    scenes = [s for s in args.scenes.split(",") if s]
+    methods = [m for m in args.methods.split(",") if m]
+    for s in scenes:
+        load_scene(s)
+    for m in methods:
+        method(m)
+    spps = _cli.parse_int_list(args.spp, "--spp")
+    if args.seeds < 1:
+        raise _cli.UsageError("--seeds must be >= 1")
+    points = plan(scenes, methods, spps, args.seeds, args.evaluator, args.mode, resolution)
+    store = out / "points.jsonl"
+    finished = {r["key"]: r for r in load_points(store)}
+    todo = [p for p in points if p.key not in finished]
+    total = len(points)
+    print(f"==> study: {total} points, {total - len(todo)} "
+          f"already done, {len(todo)} to run", file=sys.stderr)
+
+    with open(store, "a") as sink_file:
+        def sink(record):
+            finished[record["key"]] = record
+            sink_file.write(json.dumps(record) + "\n")
+            sink_file.flush()
+
+        started = time.perf_counter()
+        if args.workers > 0 or args.scheduler:
+            run_dask(todo, sink, started, total, total - len(todo), args.workers or 2, args.scheduler)
+        else:
+            run_serial(todo, sink, started, total, total - len(todo))
+    sys.stderr.write("\n")
+    records = [finished[p.key] for p in points]
+    summary = write_outputs(records, out, args.target)
+    print(json.dumps({"points": len(records), "slopes": summary["slopes"], "first_to_reach": summary["winners"]},
+                     indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    p = _cli.parser("Speed against error: the study.", prog="study.py")
+    p.add_argument("--scenes", default=DEFAULT_SCENES)
+    p.add_argument("--methods", default=DEFAULT_METHODS)
+    p.add_argument("--spp", default=DEFAULT_SPP)
+    p.add_argument("--seeds", type=int, default=3)
+    p.add_argument("--evaluator", default="twin", choices=("twin", "cycles"))
+    p.add_argument("--mode", default="shift")
+    p.add_argument("--resolution", default=None, help="WxH (default: each scene's own)")
+    p.add_argument("--target", type=float, default=0.01, help="RMSE for the 'first to reach' table")
+    p.add_argument("--workers", type=int, default=0, help="Dask LocalCluster worker processes (0: serial)")
+    p.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler (tcp://...)")
+    p.add_argument("--out", required=True)
+    _cli.run(main, p)
