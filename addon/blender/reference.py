@@ -8,21 +8,17 @@ from __future__ import annotations
 
 import hashlib
 import json
-import os
 from pathlib import Path
 
 import bpy
 import numpy as np
 
+from ..core.cache import cache_dir as shared_cache_dir
 from ..core.exr_io import read_exr, write_exr
 
 
 def cache_dir() -> Path:
-    root = os.environ.get("SAMPLING_LAB_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "sampling_lab")
-    path = Path(root) / "reference"
-    path.mkdir(parents=True, exist_ok=True)
-    return path
+    return shared_cache_dir("reference")
 
 
 def reference_key(scene_key: str, width: int, height: int, spp: int, frame: int) -> str:

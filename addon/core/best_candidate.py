@@ -16,13 +16,11 @@ from pathlib import Path
 
 import numpy as np
 
+from .cache import cache_dir as shared_cache_dir
+
 
 def cache_dir() -> Path:
-    root = os.environ.get("SAMPLING_LAB_CACHE") or os.path.join(
-        os.environ.get("XDG_CACHE_HOME", os.path.expanduser("~/.cache")), "sampling_lab")
-    path = Path(root) / "best_candidate"
-    path.mkdir(parents=True, exist_ok=True)
-    return path
+    return shared_cache_dir("best_candidate")
 
 
 def _nearest_d2(cand: np.ndarray, pts: np.ndarray, toroidal: bool) -> np.ndarray:
