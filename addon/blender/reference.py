@@ -17,12 +17,16 @@ from ..core.cache import cache_dir as shared_cache_dir
 from ..core.exr_io import read_exr, write_exr
 
 
+REFERENCE_SEED = 7919
+
+
 def cache_dir() -> Path:
     return shared_cache_dir("reference")
 
 
 def reference_key(scene_key: str, width: int, height: int, spp: int, frame: int) -> str:
     text = json.dumps({"scene": scene_key, "width": width, "height": height, "spp": spp, "frame": frame,
+                       "seed": REFERENCE_SEED,
                        "blender": bpy.app.version_string}, sort_keys=True)
     return hashlib.sha256(text.encode()).hexdigest()[:20]
 
@@ -35,6 +39,7 @@ def native_reference(evaluator, scene_key: str, spp: int = 4096, frame: int | No
     how = {"kind": "cycles_native_box", "spp": spp, "frame": frame, "key": key}
     if path.is_file():
         return read_exr(path)[0][..., :3].astype(np.float64), dict(how, cached=True)
-    image = evaluator.render_native(spp, "BOX", 1.0, frame=frame)[..., :3].astype(np.float64)
+    # Its own seed: a native K-spp render at seed 0 must not share its samples with the reference.
+    image = evaluator.render_native(spp, "BOX", 1.0, seed=REFERENCE_SEED, frame=frame)[..., :3].astype(np.float64)
     write_exr(path, image, {"sampling_lab_reference": json.dumps(how)})
     return image, dict(how, cached=False)
