@@ -175,3 +175,13 @@ def test_generate_many_keeps_each_method_property(name):
         for pts in many:
             for d in range(2):
                 assert sorted(np.floor(pts[:, d] * 16).astype(int)) == list(range(16))
+
+
+def test_best_candidate_density_map_makes_a_non_uniform_metric():
+    density = np.ones((1, 2))
+    density[0, 1] = 4.0  # the right half four times as dense
+    pts = generate("best_candidate", 300, seed=2, density=density)
+    right = np.count_nonzero(pts[:, 0] >= 0.5)
+    assert right > 0.65 * len(pts)  # 4x density: about 80 % of the points on the right
+    with pytest.raises(ValueError, match="density: best_candidate expects a 2-D array of positive"):
+        generate("best_candidate", 10, density=np.zeros((2, 2)))

@@ -16,7 +16,6 @@ import numpy as np
 from ..core.cache import cache_dir as shared_cache_dir
 from ..core.exr_io import read_exr, write_exr
 
-
 REFERENCE_SEED = 7919
 
 

@@ -32,6 +32,8 @@ class Param:
     optional: bool = False  # default None means "derived" (e.g. poisson radius from n)
 
     def range_text(self) -> str:
+        if self.kind is np.ndarray:
+            return "a 2-D array of positive weights"
         if self.kind is bool:
             return "true or false"
         lo = "-inf" if self.minimum is None else f"{self.minimum:g}"
@@ -41,6 +43,12 @@ class Param:
     def check(self, method: str, value):
         if value is None and self.optional:
             return None
+        if self.kind is np.ndarray:
+            arr = np.asarray(value, dtype=np.float64)
+            if arr.ndim != 2 or arr.size == 0 or not np.isfinite(arr).all() or (arr <= 0).any():
+                raise ValueError(f"{self.name}: {method} expects a 2-D array of positive finite weights, "
+                                 f"got shape {arr.shape}")
+            return arr
         if self.kind is bool:
             if not isinstance(value, (bool, np.bool_)):
                 raise ValueError(f"{self.name}: {method} expects true or false, got {value!r}")
@@ -75,7 +83,8 @@ class Method:
             "name": self.name, "label": self.label, "description": self.description,
             "deterministic": self.deterministic, "progressive": self.progressive,
             "max_dim": self.max_dim, "n_rule": self.n_rule, "family": self.family,
-            "params": [{"name": p.name, "type": p.kind.__name__, "default": p.default,
+            "params": [{"name": p.name, "type": "array" if p.kind is np.ndarray else p.kind.__name__,
+                        "default": p.default,
                         "min": p.minimum, "max": p.maximum, "description": p.description}
                        for p in self.params],
         }
@@ -113,7 +122,9 @@ METHODS: dict[str, Method] = {m.name: m for m in [
            "Sample k+1 is the farthest of k*q random candidates from its k predecessors",
            _bc.best_candidate,
            params=(Param("quality", int, 10, 1, 1000, "q: candidates per existing sample"),
-                   Param("toroidal", bool, True, description="distances wrap around the unit square")),
+                   Param("toroidal", bool, True, description="distances wrap around the unit square"),
+                   Param("density", np.ndarray, None, description="weight map (rows top-down): denser where "
+                         "larger, a non-uniform metric", optional=True)),
            progressive=True, family="blue-noise"),
     Method("sobol", "Sobol (scrambled)", "scipy's scrambled Sobol' (LMS + digital shift), Cycles' baseline",
            _p.sobol, progressive=True, max_dim=10, family="low-discrepancy"),
