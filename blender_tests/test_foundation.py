@@ -82,12 +82,35 @@ def test_script_bad_arguments_exit_2(tmp_path):
                  ["--scene", "checkerboard", "--spp", "0", "--out", str(tmp_path)],
                  ["--scene", "checkerboard", "--method", "nope", "--out", str(tmp_path)],
                  ["--scene", "checkerboard", "--resolution", "0x10", "--out", str(tmp_path)],
+                 ["--scene", "checkerboard", "--resolution", "100000x64", "--out", str(tmp_path)],
+                 ["--scene", "checkerboard", "--mode", "bogus", "--out", str(tmp_path)],
+                 ["--scene", "checkerboard", "--filter", "lanczos", "--radius", "-1", "--out", str(tmp_path)],
+                 ["--scene", str(tmp_path / "missing.blend"), "--out", str(tmp_path)],
                  ["--scene", "checkerboard", "--out", "/proc/not_writable"]):
         done = subprocess.run([sys.executable, str(ROOT / "scripts" / "render.py"), *args],
                               capture_output=True, text=True)
         assert done.returncode == 2, (args, done.stderr)
         assert len(done.stderr.strip().splitlines()) == 1 and "Traceback" not in done.stderr, done.stderr
     assert not (tmp_path / "run.json").exists()
+
+
+def test_blend_without_camera_and_reference_cache(tmp_path, fresh_blender):
+    bpy = fresh_blender
+    empty = tmp_path / "empty.blend"
+    bpy.ops.wm.save_as_mainfile(filepath=str(empty))
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "render.py"), "--scene", str(empty), "--out",
+                           str(tmp_path / "r")], capture_output=True, text=True)
+    assert done.returncode == 2 and "has no camera" in done.stderr and "Traceback" not in done.stderr
+    assert not (tmp_path / "r" / "run.json").exists()
+    import json
+    import os
+
+    env = dict(os.environ, SAMPLING_LAB_CACHE=str(tmp_path / "cache"))
+    args = [sys.executable, str(ROOT / "scripts" / "reference.py"), "--scene", "edge", "--spp", "64",
+            "--resolution", "32x24", "--out", str(tmp_path / "ref.exr")]
+    first = json.loads(subprocess.run(args, capture_output=True, text=True, env=env, check=True).stdout)
+    second = json.loads(subprocess.run(args, capture_output=True, text=True, env=env, check=True).stdout)
+    assert first["cached"] is False and second["cached"] is True and first["key"] == second["key"]
 
 
 def test_add_pattern_operator_makes_point_cloud(installed_addon, fresh_blender):

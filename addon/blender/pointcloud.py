@@ -30,6 +30,31 @@ def _point_material():
     return mat
 
 
+def update_pattern_object(obj, points: np.ndarray, size: float = 1.0, **attrs):
+    """Replace the points of an existing pattern object in place (same object, same material).
+
+    Same count: positions are rewritten; another count: the point-cloud data is rebuilt and
+    swapped in (PointCloud has no resize in 5.0.1).
+    """
+    n, dim = points.shape
+    cloud = obj.data
+    if len(cloud.points) == n:
+        co = np.zeros((n, 3), np.float32)
+        co[:, : min(dim, 3)] = points[:, :3] * size
+        cloud.attributes["position"].data.foreach_set("vector", co.ravel())
+        cloud.update_tag()
+        return obj
+    scene = obj.users_scene[0] if obj.users_scene else bpy.context.scene
+    fresh = pattern_object(points, "__sampling_lab_tmp", size=size, scene=scene, **attrs)
+    old = cloud
+    obj.data = fresh.data
+    fresh_data_name = fresh.data.name
+    bpy.data.objects.remove(fresh)
+    bpy.data.pointclouds.remove(old)
+    obj.data.name = fresh_data_name.replace("__sampling_lab_tmp", obj.name)
+    return obj
+
+
 def pattern_object(points: np.ndarray, name: str = "Pattern", *, level=None, stratum=None, size: float = 1.0,
                    scene=None):
     """A point-cloud object with attributes index, order, level, stratum; points in a unit square/cube."""
