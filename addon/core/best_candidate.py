@@ -94,8 +94,8 @@ def _best_candidate_2d(n, rng, quality, toroidal):
             fill[i, j] += 1
         else:
             overflow.append(k)
-        if k % 64 == 1:  # a stale (larger) reach only widens the update window: still correct
-            reach_box[0] = math.sqrt(bound2.max())
+        if k < 512 or k % 32 == 1:  # a stale (larger) reach only widens the update window: still correct
+            reach_box[0] = min(1.0, math.sqrt(bound2.max()))  # inf before the first sample: the whole square
         reach = reach_box[0]
         lo = np.floor((p - reach) * gb).astype(int)
         hi = np.floor((p + reach) * gb).astype(int) + 1
@@ -117,7 +117,7 @@ def _best_candidate_2d(n, rng, quality, toroidal):
         bound2[np.ix_(ii, jj)] = np.minimum(sub, ub * ub)
 
     def exact_d2(cand: np.ndarray, k: int) -> np.ndarray:
-        if k <= 64:
+        if k * len(cand) <= 40_000:  # a brute-force pass is cheaper than the grid gather here
             return _nearest_d2(cand, points[:k], toroidal)
         ci = np.minimum((cand[:, 0] * gp).astype(np.int64), gp - 1)
         cj = np.minimum((cand[:, 1] * gp).astype(np.int64), gp - 1)
