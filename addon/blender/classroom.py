@@ -1,6 +1,6 @@
 """Classroom presets: one per figure of the lecture, each a function that writes a PNG.
 
-Every preset takes (out_dir, small) and returns the PNG path; `small` shrinks it for tests.
+Every preset takes (out_dir, small, name) and returns the PNG path; `small` shrinks it for tests.
 Renders go through the Cycles evaluator; figures are composed with addon.core.figures.
 """
 
@@ -60,27 +60,27 @@ def _side_by_side(out: Path, name: str, tiles: list[np.ndarray], labels: list[st
 
 
 def _comparison(scene: str, variants: list[tuple[str, dict]]):
-    def run(out: Path, small: bool) -> Path:
+    def run(out: Path, small: bool, name: str) -> Path:
         tiles = _render(scene, [dict(v) for _, v in variants], small)
-        return _side_by_side(out, PRESET_NAMES[id(run)], tiles, [label for label, _ in variants], 2 if small else 4)
+        return _side_by_side(out, name, tiles, [label for label, _ in variants], 2 if small else 4)
     return run
 
 
 def _frames(scene: str, frames: list[int], rows: list[tuple[str, dict]]):
     """A strip of consecutive frames per row (temporal alias)."""
-    def run(out: Path, small: bool) -> Path:
+    def run(out: Path, small: bool, name: str) -> Path:
         cells = []
         for label, variant in rows:
             tiles = _render(scene, [dict(variant, frame=f) for f in frames], small)
             cells.append([figures.text_image(label, 150)] + [figures.magnify(t, 2 if small else 3) for t in tiles])
-        path = out / f"{PRESET_NAMES[id(run)]}.png"
+        path = out / f"{name}.png"
         write_png(path, srgb8=figures.grid(cells))
         return path
     return run
 
 
 def _point_set(method_name: str):
-    def run(out: Path, small: bool) -> Path:
+    def run(out: Path, small: bool, name: str) -> Path:
         n = 64 if small else 256
         params = {"amplitude": 0.5} if method_name == "semijitter" else {}
         pts = generate(method_name, n, seed=1, **params)
@@ -89,13 +89,13 @@ def _point_set(method_name: str):
         cells = [[figures.points_image(pts, size, radius=2.5), spectrum[:size, :size]],
                  [figures.text_image(f"{METHODS[method_name].label}: {n} points", size),
                   figures.text_image("periodogram (log)", size)]]
-        path = out / f"points_{method_name}.png"
+        path = out / f"{name}.png"
         write_png(path, srgb8=figures.grid(cells))
         return path
     return run
 
 
-def _mitchell_incremental(out: Path, small: bool) -> Path:
+def _mitchell_incremental(out: Path, small: bool, name: str) -> Path:
     """Best candidate (q = 10) at 10, 40, 160, 640, 2560 samples: prefixes of one progressive run,
     plus a .blend in which the points appear in generation order (driven by the index attribute)."""
     counts = [10, 40, 160] if small else [10, 40, 160, 640, 2560]
@@ -103,9 +103,9 @@ def _mitchell_incremental(out: Path, small: bool) -> Path:
     size = 150 if small else 300
     cells = [[figures.points_image(pts[:n], size, radius=2.0 if n < 1000 else 1.2) for n in counts],
              [figures.text_image(f"{n} samples", size) for n in counts]]
-    path = out / "mitchell_incremental.png"
+    path = out / f"{name}.png"
     write_png(path, srgb8=figures.grid(cells))
-    _reveal_animation(pts, out / "mitchell_incremental.blend", frames=48)
+    _reveal_animation(pts, out / f"{name}.blend", frames=48)
     return path
 
 
@@ -150,7 +150,7 @@ def _cycles_scene(name: str, resolution):
     return spec, CyclesEvaluator(build_scene(spec))
 
 
-def _adaptive(out: Path, small: bool) -> Path:
+def _adaptive(out: Path, small: bool, name: str) -> Path:
     """The lecture's adaptive example: 1 spp | 1/2 spp | adaptive | map of the resampling."""
     from ..core.adaptive import AdaptiveSpec, adaptive_render, half_spp_image
     from ..core.refinement_outputs import four_panels
@@ -164,13 +164,13 @@ def _adaptive(out: Path, small: bool) -> Path:
         half = half_spp_image(ev, w, h)
         result = finish(adaptive_render(AdaptiveSpec(base="sobol", initial=2, budget=w * h * 6,
                                                      criteria={"contrast": 1.0, "gradient": 0.5}), ev, w, h))
-    path = out / "adaptive.png"
+    path = out / f"{name}.png"
     write_png(path, srgb8=four_panels(one, half, result["image"], result["spp_map"], 2 if small else 4,
                                       result["stats"]))
     return path
 
 
-def _whitted(out: Path, small: bool) -> Path:
+def _whitted(out: Path, small: bool, name: str) -> Path:
     """Whitted's recursive refinement: the samples of phases I, II, III over the image."""
     from PIL import Image, ImageDraw
 
@@ -190,7 +190,7 @@ def _whitted(out: Path, small: bool) -> Path:
         draw.ellipse([cx - r, cy - r, cx + r, cy + r], fill=colours[phase])
     counts = " + ".join(str(c) for c in result["counts"])
     label = f"phases I (blue), II (green), III (red): {counts} = {result['total']} of {result['possible']} samples"
-    path = out / "whitted.png"
+    path = out / f"{name}.png"
     write_png(path, srgb8=figures.grid([[np.asarray(canvas)], [figures.text_image(label, canvas.width)]]))
     return path
 
@@ -200,10 +200,8 @@ PRESETS: dict[str, Preset] = {}
 
 def _add(name: str, title: str, run: Callable) -> None:
     PRESETS[name] = Preset(name, title, run)
-    PRESET_NAMES[id(run)] = name
 
 
-PRESET_NAMES: dict[int, str] = {}
 _add("checkerboard", "Checkerboard: 1 spp vs 256 spp jittering", _comparison("checkerboard", [
     ("1 spp (pixel centre)", {"method": "regular", "spp": 1, "mode": "shared"}),
     ("256 spp jittering", {"method": "jitter", "spp": 256, "mode": "shift"})]))
@@ -239,4 +237,4 @@ def run_preset(name: str, out_dir, small: bool = False) -> Path:
         raise ValueError(f"preset: unknown {name!r}; allowed: {', '.join(PRESETS)}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    return PRESETS[name].run(out, small)
+    return PRESETS[name].run(out, small, name)

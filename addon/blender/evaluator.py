@@ -9,6 +9,7 @@ GAUSSIAN 0.01 filter (exact to ~3e-5 px). Settings are restored on exit.
 from __future__ import annotations
 
 import contextlib
+import functools
 import math
 import os
 import sys
@@ -19,12 +20,17 @@ from pathlib import Path
 import bpy
 import numpy as np
 
-from ..core.exr_io import read_exr, write_positions_exr
+from ..core.exr_io import read_exr, read_exr_planes, write_positions_exr
 
 SHADER_PATH = Path(__file__).with_name("film_camera.osl")
 MAX_BATCH_PIXELS = 1 << 22  # 4 Mpx per batched render
 MAX_SIDE = 16384
 MIN_SIDE = 4  # smaller renders come out 4 px wide anyway
+
+
+@functools.lru_cache(maxsize=1)
+def _film_camera_source() -> str:
+    return SHADER_PATH.read_text()
 
 
 def _ensure_oslquery_importable() -> None:
@@ -166,54 +172,40 @@ class CyclesEvaluator:
             self.scratch.rmdir()
         return False
 
-    def _render_with_ids(self, frame, subframe) -> tuple[np.ndarray, np.ndarray]:
-        """One render written as a multilayer EXR: Combined RGB and the Object / Material Index passes."""
-        import OpenEXR
-
-        sc, s = self.scene, _Settings()
-        layer = sc.view_layers[0]
-        s.set(layer, "use_pass_object_index", True)
-        s.set(layer, "use_pass_material_index", True)
-        s.set(sc.render.image_settings, "media_type", "MULTI_LAYER_IMAGE")
-        try:
-            self.counter += 1
-            path = self.scratch / f"pass_{self.counter}.exr"
-            sc.render.filepath = str(path)
-            if frame is not None:
-                sc.frame_set(int(frame), subframe=float(subframe))
-            t = time.perf_counter()
-            with quiet_stdout(), bpy.context.temp_override(scene=sc):
-                bpy.ops.render.render(write_still=True)
-            self.timing["cycles"] += time.perf_counter() - t
-            t = time.perf_counter()
-            with OpenEXR.File(str(path)) as f:
-                planes = {name: ch.pixels.copy() for part in f.parts for name, ch in part.channels.items()}
-            path.unlink(missing_ok=True)
-            self.timing["read"] += time.perf_counter() - t
-        finally:
-            s.restore()
-        combined = next(v for k, v in planes.items() if k.endswith("Combined"))[..., :3]
-        ids = np.stack([next(v for k, v in planes.items() if k.endswith(f"{name}.X"))
-                        for name in ("Object Index", "Material Index")], axis=-1)
-        return combined, ids
-
-    def _render(self, frame=None, subframe: float = 0.0) -> np.ndarray:
+    def _render(self, frame=None, subframe: float = 0.0, with_ids: bool = False):
+        """Render one still to the scratch EXR and read it back: (H, W, 3) values, or with ids a
+        multilayer EXR giving (values, (H, W, 2) object and material pass indices)."""
         sc = self.scene
         if frame is not None:
             sc.frame_set(int(frame), subframe=float(subframe))
+        passes = _Settings()
+        if with_ids:
+            layer = sc.view_layers[0]
+            passes.set(layer, "use_pass_object_index", True)
+            passes.set(layer, "use_pass_material_index", True)
+            passes.set(sc.render.image_settings, "media_type", "MULTI_LAYER_IMAGE")
         self.counter += 1
         path = self.scratch / f"pass_{self.counter}.exr"
         sc.render.filepath = str(path)
+        try:
+            t = time.perf_counter()
+            # render(scene=...) would copy the context scene's frame onto ours: make ours the context.
+            with quiet_stdout(), bpy.context.temp_override(scene=sc):
+                bpy.ops.render.render(write_still=True)
+            self.timing["cycles"] += time.perf_counter() - t
+        finally:
+            passes.restore()
         t = time.perf_counter()
-        # render(scene=...) would copy the context scene's frame onto ours: make ours the context.
-        with quiet_stdout(), bpy.context.temp_override(scene=sc):
-            bpy.ops.render.render(write_still=True)
-        self.timing["cycles"] += time.perf_counter() - t
-        t = time.perf_counter()
-        pixels, _ = read_exr(path)
+        if with_ids:
+            planes = read_exr_planes(path)
+            pixels = next(v for k, v in planes.items() if k.endswith("Combined"))[..., :3]
+            ids = np.stack([next(v for k, v in planes.items() if k.endswith(f"{name}.X"))
+                            for name in ("Object Index", "Material Index")], axis=-1)
+        else:
+            pixels, _ = read_exr(path)
         path.unlink(missing_ok=True)
         self.timing["read"] += time.perf_counter() - t
-        return pixels
+        return (pixels, ids) if with_ids else pixels
 
     # -- custom cameras ------------------------------------------------------------------
     def _custom_camera(self, slot: str, source: str, params: dict):
@@ -300,13 +292,13 @@ class CyclesEvaluator:
         tex_path = self.scratch / f"positions_{self.counter}.exr"  # unique path: the texture cache is sticky
         write_positions_exr(tex_path, tex.reshape(h, w, 4))
         self.timing["write_positions"] += time.perf_counter() - t
-        self._custom_camera("positions", SHADER_PATH.read_text(), {"positions": str(tex_path)})
+        self._custom_camera("positions", _film_camera_source(), {"positions": str(tex_path)})
         r = self.scene.render
         saved = (r.resolution_x, r.resolution_y)
         r.resolution_x, r.resolution_y = w, h
         try:
             if with_ids:
-                pixels, ids = self._render_with_ids(frame, subframe)
+                pixels, ids = self._render(frame, subframe, with_ids=True)
                 return pixels.reshape(h * w, -1)[:n], ids.reshape(h * w, 2)[:n]
             pixels = self._render(frame, subframe)
         finally:

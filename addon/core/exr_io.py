@@ -54,6 +54,14 @@ def read_exr(path) -> tuple[np.ndarray, dict]:
         return first.pixels.copy(), header
 
 
+def read_exr_planes(path) -> dict[str, np.ndarray]:
+    """Every channel group of every part (multilayer EXR), by its full name."""
+    import OpenEXR
+
+    with OpenEXR.File(str(path)) as f:
+        return {name: ch.pixels.copy() for part in f.parts for name, ch in part.channels.items()}
+
+
 def srgb_bytes(rgb_linear: np.ndarray) -> np.ndarray:
     """Linear RGB -> 8-bit sRGB display encoding (colour-science's sRGB CCTF)."""
     import colour
