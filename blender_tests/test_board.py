@@ -61,3 +61,29 @@ def test_board_from_a_folder_that_is_not_results(tmp_path, fresh_blender):
 
     with pytest.raises(ValueError, match="results: .* not a results folder"):
         build_board(tmp_path)
+
+
+def test_board_with_scenes_as_rows(tmp_path):
+    from PIL import Image
+
+    out = tmp_path / "rows"
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "compare.py"), "--scene", "edge,zone_plate",
+                           "--evaluator", "twin", "--methods", "regular,jitter", "--spp", "4", "--resolution", "32x24",
+                           "--quiet", "--out", str(out)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    layout = json.loads((out / "board_layout.json").read_text())
+    names = [p["name"] for p in layout["placements"]]
+    assert names == ["edge/regular_4", "edge/jitter_4", "zone_plate/regular_4", "zone_plate/jitter_4"]
+    rows = sorted({p["y"] for p in layout["placements"]})
+    assert len(rows) == 2  # one row per scene
+    board = np.asarray(Image.open(out / "board.png").convert("RGB"))
+    for p in layout["placements"]:
+        tile = np.asarray(Image.open(out / p["name"] / "image.png").convert("RGB"))
+        m = p["magnify"]
+        assert np.array_equal(board[p["y"]:p["y"] + p["height"], p["x"]:p["x"] + p["width"]],
+                              np.repeat(np.repeat(tile, m, axis=0), m, axis=1))
+    assert layout["labels"]["zone_plate/jitter_4"][0].startswith("zone_plate: Jittered  4 spp")
+    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "compare.py"), "--scene", "edge,moire",
+                          "--evaluator", "twin", "--spp", "1,4", "--out", str(tmp_path / "bad")],
+                         capture_output=True, text=True)
+    assert bad.returncode == 2 and "give one spp value" in bad.stderr

@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+import argparse
 import hashlib
 import sys
 from pathlib import Path
@@ -49,7 +50,43 @@ def make_reference(spec, evaluator_kind, evaluator, out, reference_spp):
 
 
 def run(args, pairs=None):
-    """Shared by compare.py, demo.py and classroom presets: renders, reference, board, export."""
+    """Shared by compare.py and demo.py: renders, reference, board, export. Several scenes
+    (--scene a,b) make a board whose rows are the scenes, at one spp."""
+    scenes = [s for s in args.scene.split(",") if s]
+    if len(scenes) > 1:
+        return run_scenes(args, scenes)
+    return run_scene(args, pairs)
+
+
+def run_scenes(args, scenes):
+    from addon.core.comparison import write_scenes_layout
+
+    spps = _cli.parse_int_list(args.spp, "--spp")
+    if len(spps) != 1:
+        raise _cli.UsageError("--spp: with several scenes the rows are scenes; give one spp value")
+    out = Path(args.out)
+    records, no_board = [], args.no_board
+    args.no_board = True
+    for scene in scenes:
+        sub = argparse.Namespace(**dict(vars(args), scene=scene, out=str(out / scene)))
+        records += run_scene(sub)
+    args.no_board = no_board
+    write_scenes_layout(out, scenes, [m for m in args.methods.split(",") if m], spps[0])
+    export(args, out)
+    return records
+
+
+def export(args, out: Path) -> None:
+    if args.no_board:
+        return
+    from addon.blender.board import build_board, export_board
+
+    board, _, _ = build_board(out, magnify=args.magnify)
+    export_board(board, out / "board.png", out / "board.blend")
+    print(f"==> wrote {out / 'board.png'} and {out / 'board.blend'}")
+
+
+def run_scene(args, pairs=None):
     from addon.core.comparison import run_comparison
     from addon.core.scene_spec import load_scene
 
@@ -89,19 +126,14 @@ def run(args, pairs=None):
                 sys.stderr.write(f"\r  {record['spec']['method']:>15} {record['spec']['spp']:>5} spp  "
                                  f"RMSE {e['rmse']:.4f}  dE {e['delta_e_mean']:.2f}  "
                                  f"{record['timing_s']['total']:.2f} s\n")
-    if not args.no_board:
-        from addon.blender.board import build_board, export_board
-
-        board, placements, _ = build_board(out, magnify=args.magnify)
-        export_board(board, out / "board.png", out / "board.blend")
-        print(f"==> wrote {out / 'board.png'} and {out / 'board.blend'}")
+    export(args, out)
     return records
 
 
 def add_arguments(p, methods="jitter,halton,poisson", spp="1,16", scene="checkerboard"):
     from addon.core import decorrelation, filters
 
-    p.add_argument("--scene", default=scene)
+    p.add_argument("--scene", default=scene, help="a scene, or several (a,b,c) for a board with scenes as rows")
     p.add_argument("--methods", default=methods, help="comma-separated registry names")
     p.add_argument("--spp", default=spp, help="comma-separated sample counts")
     p.add_argument("--mode", default="shift", choices=decorrelation.MODES)

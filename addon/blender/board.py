@@ -116,11 +116,22 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
     """Build the board scene from a results folder; returns (scene, placements, labels)."""
     results_dir = Path(results_dir)
     layout, records = load_results(results_dir)
-    reference = load_reference(results_dir)
-    h, w = reference.shape[:2]
+    # A tile's reference sits beside its folder: DIR/reference.exr, or DIR/<scene>/reference.exr
+    # when the rows are scenes.
+    references = {}
+    for rec in records:
+        parent = Path(rec["folder"]).parent
+        if parent not in references:
+            references[parent] = load_reference(parent)
+    h = max(r.shape[0] for r in references.values())
+    w = max(r.shape[1] for r in references.values())
     cols, rows = layout["columns"], layout["rows"]
     n = len(layout["results"])
-    if layout.get("arrangement") == "sequence":
+    if layout.get("arrangement") == "scenes":
+        cells = {key: (cols.index(key.split("/")[1].rsplit("_", 1)[0]), rows.index(key.split("/")[0]))
+                 for key in layout["results"]}
+        grid_cols, grid_rows = len(cols), len(rows)
+    elif layout.get("arrangement") == "sequence":
         per_row = min(n, 4)
         cells = {key: (i % per_row, i // per_row) for i, key in enumerate(layout["results"])}
         grid_cols, grid_rows = per_row, math.ceil(n / per_row)
@@ -135,17 +146,20 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
     scene = bpy.data.scenes.new(name)
     _setup_render(scene, width, height)
     ink = _flat_material("SamplingLab Ink", (0.05, 0.05, 0.05))
-    how = json.loads((results_dir / "reference.json").read_text()).get("kind", "")
+    kinds = sorted({json.loads((parent / "reference.json").read_text()).get("kind", "") for parent in references})
+    how = ", ".join(kinds)
     _text(scene, "Board title", f"{layout['scene']}: reference {how}", MARGIN, 8, 18, ink)
     placements, labels = [], {}
-    by_name = {Path(r["folder"]).name: r for r in records}
+    by_name = {Path(r["folder"]).relative_to(results_dir).as_posix(): r for r in records}
     for key in layout["results"]:
         rec = by_name[key]
         spec = rec["spec"]
         col, row = cells[key]
         x0, y0 = MARGIN + col * (tile_w + GAP), MARGIN + row * (tile_h + GAP)
         folder = Path(rec["folder"])
+        reference = references[folder.parent]
         image = read_exr(folder / "image.exr")[0][..., :3].astype(np.float64)
+        h, w = image.shape[:2]
         pixels = srgb_bytes(image)
         _picture(scene, f"{key} image", pixels, folder / "board_image.png", x0, y0, m)
         placements.append(Placement(key, x0, y0, w * m, h * m, m))
@@ -171,6 +185,8 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
                  x0 + 3 * (panel + GAP), py, 1)
         errors, seconds = rec["errors"], rec["timing_s"]["total"]
         line1 = f"{rec['label']}  {spec['spp']} spp  {spec['mode']}"
+        if layout.get("arrangement") == "scenes":
+            line1 = f"{spec['scene']}: {line1}"
         line2 = f"RMSE {errors['rmse']:.4f}  dE2000 {errors['delta_e_mean']:.2f}  {seconds:.2f} s"
         ty = py + panel + GAP
         _text(scene, f"{key} label", line1, x0, ty, 13, ink)

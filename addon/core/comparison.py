@@ -106,6 +106,13 @@ def run_comparison(scene: str, methods: list[str], spps: list[int], out: Path, e
         yield run_job(spec, evaluator, result_dir(out, name, spp), reference, progress)
 
 
+def write_scenes_layout(out: Path, scenes: list[str], methods: list[str], spp: int) -> None:
+    """A board whose rows are scenes (each in DIR/<scene>/) and whose columns are methods."""
+    layout = {"scene": ", ".join(scenes), "columns": methods, "rows": scenes, "arrangement": "scenes",
+              "results": [f"{s}/{m}_{spp}" for s in scenes for m in methods]}
+    (Path(out) / "board.json").write_text(json.dumps(layout, indent=2))
+
+
 def load_results(out: Path) -> tuple[dict, list[dict]]:
     """(layout, records) of a results folder; each record gets 'folder'."""
     out = Path(out)
