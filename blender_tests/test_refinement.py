@@ -142,3 +142,27 @@ def test_render_cli_adaptive_and_whitted(tmp_path):
     assert (tmp_path / "adaptive" / "figure.png").is_file()
     stats = json.loads((tmp_path / "whitted" / "run.json").read_text())["stats"]
     assert stats["computed"] < stats["possible"]
+
+
+def test_texture_signature_refines_cells_of_equal_colour(fresh_blender):
+    """A checkerboard whose two colours are equal: contrast sees a flat image; the signature
+    (the texture cell written to an AOV) still finds the cell boundaries."""
+    from addon.blender.evaluator import CyclesEvaluator
+    from addon.blender.scene_builder import build_scene
+    from addon.core.scene_spec import load_scene
+
+    spec = load_scene("checkerboard")
+    spec.resolution = (32, 24)
+    spec.params = dict(spec.params, color_b=spec.params["color_a"], background=spec.params["color_a"])
+    scene = build_scene(spec)
+    with CyclesEvaluator(scene) as ev:
+        pix = np.array([[16, 23], [16, 23]])
+        _, ids = ev.render_points(pix, np.array([[0.1, 0.5], [0.9, 0.5]]), with_ids=True)
+        flat = finish(adaptive_render(AdaptiveSpec(initial=2, criteria={"contrast": 1.0}), ev, 32, 24))
+        sig = finish(adaptive_render(AdaptiveSpec(initial=2, criteria={"signature": 1.0}, max_spp=8,
+                                              budget=32 * 24 * 6), ev, 32, 24))
+    assert ids.shape == (2, 3)
+    assert flat["spp_map"].max() == 2  # one colour everywhere: nothing to refine
+    ground = sig["spp_map"][14:]  # rows below the horizon see the plane's cells
+    assert sig["spp_map"].max() > 2 and 0 < (ground > 2).mean() < 1
+    assert (sig["spp_map"][:6] == 2).all()  # the sky has no cells

@@ -174,7 +174,7 @@ class CyclesEvaluator:
 
     def _render(self, frame=None, subframe: float = 0.0, with_ids: bool = False):
         """Render one still to the scratch EXR and read it back: (H, W, 3) values, or with ids a
-        multilayer EXR giving (values, (H, W, 2) object and material pass indices)."""
+        multilayer EXR giving (values, (H, W, 3) object index, material index, cell signature)."""
         sc = self.scene
         if frame is not None:
             sc.frame_set(int(frame), subframe=float(subframe))
@@ -183,7 +183,12 @@ class CyclesEvaluator:
             layer = sc.view_layers[0]
             passes.set(layer, "use_pass_object_index", True)
             passes.set(layer, "use_pass_material_index", True)
-            passes.set(sc.render.image_settings, "media_type", "MULTI_LAYER_IMAGE")
+            img = sc.render.image_settings
+            passes.set(img, "file_format", img.file_format)  # restored after media_type (which resets it)
+            passes.set(img, "color_mode", img.color_mode)
+            passes.set(img, "color_depth", img.color_depth)
+            passes.set(img, "exr_codec", img.exr_codec)
+            passes.set(img, "media_type", "MULTI_LAYER_IMAGE")
         self.counter += 1
         path = self.scratch / f"pass_{self.counter}.exr"
         sc.render.filepath = str(path)
@@ -199,8 +204,9 @@ class CyclesEvaluator:
         if with_ids:
             planes = read_exr_planes(path)
             pixels = next(v for k, v in planes.items() if k.endswith("Combined"))[..., :3]
-            ids = np.stack([next(v for k, v in planes.items() if k.endswith(f"{name}.X"))
-                            for name in ("Object Index", "Material Index")], axis=-1)
+            shape = pixels.shape[:2]
+            ids = np.stack([next((v for k, v in planes.items() if k.endswith(f"{name}.X")), np.zeros(shape))
+                            for name in ("Object Index", "Material Index", "sampling_lab_signature")], axis=-1)
         else:
             pixels, _ = read_exr(path)
         path.unlink(missing_ok=True)
@@ -272,7 +278,8 @@ class CyclesEvaluator:
                       layout: tuple[int, int] | None = None, with_ids: bool = False):
         """Values at film positions pixel + offset: pixel_xy (N, 2) ints (col, row), offsets (N, 2).
 
-        with_ids also returns (N, 2) object and material pass indices of what each sample hit.
+        with_ids also returns (N, 3): object and material pass indices of what each sample hit, and
+        the texture-cell signature (AOV) where the material writes one (else 0).
 
         Renders ceil(N / side) rows of a compact strip; cost grows with N. layout=(w, h) fixes
         the strip so that a batch of whole frames maps tile by tile (see render_passes).
@@ -299,7 +306,7 @@ class CyclesEvaluator:
         try:
             if with_ids:
                 pixels, ids = self._render(frame, subframe, with_ids=True)
-                return pixels.reshape(h * w, -1)[:n], ids.reshape(h * w, 2)[:n]
+                return pixels.reshape(h * w, -1)[:n], ids.reshape(h * w, 3)[:n]
             pixels = self._render(frame, subframe)
         finally:
             r.resolution_x, r.resolution_y = saved

@@ -62,11 +62,29 @@ def _linear(nt, a, x, b, y):
     return _math(nt, "ADD", _math(nt, "MULTIPLY", x, a), _math(nt, "MULTIPLY", y, b))
 
 
+SIGNATURE_AOV = "sampling_lab_signature"
+
+
 def _material(name: str, colour_of):
-    """An emission material whose colour socket colour_of(node_tree) builds."""
+    """An emission material whose colour socket colour_of(node_tree) builds. A builder may also
+    return the texture-cell index of the repeating pattern, written to the signature AOV."""
     mat, nt, emission = _emission_material(name)
-    nt.links.new(colour_of(nt), emission.inputs["Color"])
+    built = colour_of(nt)
+    colour, cell = built if isinstance(built, tuple) else (built, None)
+    nt.links.new(colour, emission.inputs["Color"])
+    if cell is not None:
+        aov = nt.nodes.new("ShaderNodeOutputAOV")
+        aov.aov_name = SIGNATURE_AOV
+        nt.links.new(cell, aov.inputs["Value"])
     return mat
+
+
+def _cell_id(nt, a, b=None):
+    """(a mod 2048) + 2048 (b mod 2048): a cell index exact in float32 (repeats 2048 cells apart)."""
+    cell = _math(nt, "FLOORED_MODULO", a, 2048.0)
+    if b is not None:
+        cell = _math(nt, "ADD", cell, _math(nt, "MULTIPLY", _math(nt, "FLOORED_MODULO", b, 2048.0), 2048.0))
+    return cell
 
 
 def _checker_colour(p):
@@ -76,15 +94,16 @@ def _checker_colour(p):
         fx = _math(nt, "FLOOR", _math(nt, "DIVIDE", x, s))
         fy = _math(nt, "FLOOR", _math(nt, "DIVIDE", y, s))
         parity = _math(nt, "FLOORED_MODULO", _math(nt, "ADD", fx, fy), 2.0)
-        return _mix(nt, parity, p["color_a"], p["color_b"])
+        return _mix(nt, parity, p["color_a"], p["color_b"]), _cell_id(nt, fx, fy)
     return build
 
 
 def _fence_colour(p):
     def build(nt):
         x, _, _ = _position(nt)
-        plank = _math(nt, "LESS_THAN", _math(nt, "FRACT", _math(nt, "DIVIDE", x, p["period"])), p["plank"])
-        return _mix(nt, plank, p["background"], p["plank_color"])
+        cells = _math(nt, "DIVIDE", x, p["period"])
+        plank = _math(nt, "LESS_THAN", _math(nt, "FRACT", cells), p["plank"])
+        return _mix(nt, plank, p["background"], p["plank_color"]), _cell_id(nt, _math(nt, "FLOOR", cells))
     return build
 
 
@@ -95,8 +114,10 @@ def _moire_colour(p):
         u = _linear(nt, math.cos(a), x, math.sin(a), y)
         v = _linear(nt, -math.sin(a), x, math.cos(a), y)
         fw = p["width"] / p["period"]
-        lines = [_math(nt, "LESS_THAN", _math(nt, "FRACT", _math(nt, "DIVIDE", w, p["period"])), fw) for w in (u, v)]
-        return _mix(nt, _math(nt, "MAXIMUM", *lines), p["background"], p["line_color"])
+        cells = [_math(nt, "DIVIDE", w, p["period"]) for w in (u, v)]
+        lines = [_math(nt, "LESS_THAN", _math(nt, "FRACT", c), fw) for c in cells]
+        cell = _cell_id(nt, *[_math(nt, "FLOOR", c) for c in cells])
+        return _mix(nt, _math(nt, "MAXIMUM", *lines), p["background"], p["line_color"]), cell
     return build
 
 
@@ -123,7 +144,8 @@ def _zone_plate_colour(p):
         r2 = _math(nt, "ADD", _math(nt, "MULTIPLY", dx, dx), _math(nt, "MULTIPLY", dy, dy))
         s = _math(nt, "MULTIPLY_ADD", _math(nt, "COSINE", _math(nt, "MULTIPLY", r2, p["k"])), 0.5)
         s.node.inputs[2].default_value = 0.5
-        return _mix(nt, s, p["low"], p["high"])
+        ring = _math(nt, "FLOOR", _math(nt, "MULTIPLY", r2, p["k"] / (2 * math.pi)))
+        return _mix(nt, s, p["low"], p["high"]), _cell_id(nt, ring)
     return build
 
 
@@ -131,12 +153,12 @@ def _wheel_colour(p):
     def build(nt):
         x, y, _ = _position(nt, "object")
         angle = _math(nt, "ARCTAN2", y, x)
-        spoke = _math(nt, "LESS_THAN", _math(nt, "FRACT", _math(nt, "MULTIPLY", angle, p["spokes"] / (2 * math.pi))),
-                      p["spoke_fraction"])
+        turns = _math(nt, "MULTIPLY", angle, p["spokes"] / (2 * math.pi))
+        spoke = _math(nt, "LESS_THAN", _math(nt, "FRACT", turns), p["spoke_fraction"])
         r = _math(nt, "SQRT", _math(nt, "ADD", _math(nt, "MULTIPLY", x, x), _math(nt, "MULTIPLY", y, y)))
         on = _math(nt, "MULTIPLY", _math(nt, "LESS_THAN", r, p["radius"]),
                    _math(nt, "MAXIMUM", spoke, _math(nt, "LESS_THAN", r, p["hub"])))
-        return _mix(nt, on, p["background"], p["spoke_color"])
+        return _mix(nt, on, p["background"], p["spoke_color"]), _cell_id(nt, _math(nt, "FLOOR", turns))
     return build
 
 
@@ -268,6 +290,9 @@ def build_scene(name_or_spec, scene=None):
     scene.frame_current = spec.frame
     scene.cycles.max_bounces = 0  # emission only: nothing here needs light transport
     scene.view_settings.view_transform = "Standard"
+    if SIGNATURE_AOV not in {a.name for a in scene.view_layers[0].aovs}:
+        aov = scene.view_layers[0].aovs.add()  # read by the adaptive signature criterion
+        aov.name, aov.type = SIGNATURE_AOV, "VALUE"
     _world(scene, spec.params.get("background", (0.0, 0.0, 0.0)))
     _camera(scene, spec)
     BUILDERS[spec.kind](scene, spec)

@@ -69,7 +69,7 @@ class _Samples:
         self.cols = np.zeros(0, np.int64)
         self.offsets = np.zeros((0, 2))
         self.values = np.zeros((0, channels))
-        self.ids = np.zeros((0, 2))
+        self.ids = np.zeros((0, 3))
         self.phase = np.zeros(0, np.int64)
         self.count = np.zeros((height, width), np.int64)
 
@@ -140,11 +140,13 @@ def scores(samples: _Samples, spec: AdaptiveSpec) -> dict[str, np.ndarray]:
 
 def hit_signature(ids: np.ndarray) -> np.ndarray:
     """A hash standing for the lecture's ray-tree id: what the first hit was (object and
-    material pass indices), folded into one number. It tells objects and materials apart; it
-    cannot see deeper bounces, textures or lights the way a full ray-tree comparison would."""
+    material pass indices, and the cell of a repeating texture where the material writes one),
+    folded into one number. It tells objects, materials and texture cells apart; it cannot see
+    deeper bounces or lights the way a full ray-tree comparison would."""
     obj = ids[:, 0].astype(np.int64)
     mat = ids[:, 1].astype(np.int64)
-    return ((obj * 0x9E3779B1) ^ (mat * 0x85EBCA77)) & 0xFFFFFFFF
+    cell = ids[:, 2].astype(np.int64) if ids.shape[1] > 2 else np.zeros_like(obj)
+    return ((obj * 0x9E3779B1) ^ (mat * 0x85EBCA77) ^ (cell * 0xC2B2AE3D)) & 0xFFFFFFFF
 
 
 def _id_score(samples: _Samples, key: np.ndarray, priorities: dict) -> np.ndarray:
@@ -189,7 +191,7 @@ def adaptive_render(spec: AdaptiveSpec, evaluator, width: int, height: int, fram
         if spec.needs_ids:
             values, ids = evaluator.render_points(pixel_xy, offsets, frame, with_ids=True)
         else:
-            values, ids = evaluator.render_points(pixel_xy, offsets, frame), np.zeros((len(idx), 2))
+            values, ids = evaluator.render_points(pixel_xy, offsets, frame), np.zeros((len(idx), 3))
         samples.add(pr, pc, offsets, np.asarray(values, np.float64), np.asarray(ids, np.float64), phase)
         taken += want
         phases.append({"phase": phase, "samples": int(len(idx)), "pixels": int(np.count_nonzero(want))})
