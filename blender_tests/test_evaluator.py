@@ -92,15 +92,16 @@ def test_requested_offsets_land_within_1e4_px(fresh_blender):
         assert np.abs(shared[k] - want_shared).max() / px < 1e-4
 
 
-@pytest.mark.parametrize("mode", ["shift", "rotate_shift", "shared"])
-def test_pattern_camera_lands_where_numpy_says(mode, fresh_blender):
+@pytest.mark.parametrize("method, mode", [("best_candidate", "shift"), ("best_candidate", "rotate_shift"),
+                                          ("best_candidate", "shared"), ("random", "independent")])
+def test_pattern_camera_lands_where_numpy_says(method, mode, fresh_blender):
     """The pattern camera recomputes table point, hash shift and symmetry in the shader; the
     accumulator's numpy positions must agree with where the rays really went."""
     from addon.blender.evaluator import CyclesEvaluator
     from addon.core.decorrelation import PixelPattern
 
     scene, spec = position_scene(fresh_blender, *CAMERAS["persp_wide_shift"])
-    pattern = PixelPattern("best_candidate", 12, spec.height, spec.width, mode=mode, seed=5)
+    pattern = PixelPattern(method, 12, spec.height, spec.width, mode=mode, seed=5)
     with CyclesEvaluator(scene) as ev:
         got = ev.render_pattern(pattern, 2, 9)[..., :2]
     off = pattern.passes(2, 9)
@@ -111,6 +112,8 @@ def test_pattern_camera_lands_where_numpy_says(mode, fresh_blender):
         assert np.abs(got[k] - want).max() / px < 1e-4, k
     if mode != "shared":
         assert np.ptp(off[0, ..., 0]) > 0.9  # really different in every pixel
+    if mode == "independent":
+        assert not np.array_equal(off[0], off[1])  # and in every pass
 
 
 def test_jittered_256spp_box_agrees_with_native_box_reference(fresh_blender):

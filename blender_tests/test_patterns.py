@@ -185,3 +185,20 @@ def test_best_candidate_density_map_makes_a_non_uniform_metric():
     assert right > 0.65 * len(pts)  # 4x density: about 80 % of the points on the right
     with pytest.raises(ValueError, match="density: best_candidate expects a 2-D array of positive"):
         generate("best_candidate", 10, density=np.zeros((2, 2)))
+
+
+def test_independent_random_is_hashed_uniform_and_seeded():
+    from addon.core.decorrelation import PixelPattern
+
+    a = PixelPattern("random", 256, 16, 16, mode="independent", seed=4)
+    assert a.hashed and a.table is None
+    pts = a.all()
+    assert pts.shape == (16, 16, 256, 2) and (pts >= 0).all() and (pts < 1).all()
+    assert abs(pts.mean() - 0.5) < 0.01 and abs(pts.std() - 12 ** -0.5) < 0.01
+    assert abs(np.corrcoef(pts[..., 0].ravel(), pts[..., 1].ravel())[0, 1]) < 0.02
+    from scipy.stats import kstest
+
+    assert kstest(pts[..., 0].ravel(), "uniform").pvalue > 1e-3
+    assert np.array_equal(pts, PixelPattern("random", 256, 16, 16, mode="independent", seed=4).all())
+    assert not np.array_equal(pts, PixelPattern("random", 256, 16, 16, mode="independent", seed=5).all())
+    assert np.array_equal(a.passes(10, 20), np.moveaxis(pts[:, :, 10:20], 2, 0))  # any slice, same numbers

@@ -23,19 +23,20 @@ def main(args) -> int:
     spec = load_scene("checkerboard")
     spec.resolution = (args.size, args.size)
     scene = build_scene(spec)
-    cases = [(mode, k) for k in (16, 64) for mode in ("shared", "shift", "rotate_shift", "independent")]
-    cases.append(("shared", 256))
+    # (mode, K, method): independent random is hashed in the camera; independent jitter reads a texture.
+    cases = [(mode, k, "random" if mode == "independent" else "jitter") for k in (16, 64)
+             for mode in ("shared", "shift", "rotate_shift", "independent")]
+    cases += [("independent", 64, "jitter"), ("shared", 256, "jitter")]
     times = {case: [] for case in cases}
-    native = {k: [] for k in {k for _, k in cases}}
+    native = {k: [] for k in {k for _, k, _ in cases}}
     split = {}
     with CyclesEvaluator(scene, threads=args.threads) as ev:
         ev.render_native(1)  # warm-up: scene sync, kernels
         for _ in range(args.repeat):
-            for mode, k in cases:
+            for mode, k, method in cases:
                 t = time.perf_counter()
                 ev.render_native(k, "GAUSSIAN", 0.01)
                 native[k].append(time.perf_counter() - t)
-                method = "random" if mode == "independent" else "jitter"
                 run = RenderSpec(scene="checkerboard", method=method, spp=k, mode=mode, width=args.size,
                                  height=args.size)
                 before = dict(ev.timing)
@@ -43,17 +44,18 @@ def main(args) -> int:
                 final = None
                 for final in run_render(run, ev):
                     pass
-                times[(mode, k)].append(time.perf_counter() - t)
-                split[(mode, k)] = dict(final["timing"], **{key: ev.timing[key] - before[key] for key in ev.timing})
+                times[(mode, k, method)].append(time.perf_counter() - t)
+                deltas = {key: ev.timing[key] - before[key] for key in ev.timing}
+                split[(mode, k, method)] = dict(final["timing"], **deltas)
     records = []
     pixels = args.size * args.size
-    for mode, k in cases:
-        ours, ref = statistics.median(times[(mode, k)]), statistics.median(native[k])
-        records.append({"mode": mode, "spp": k, "ours_s": ours, "native_s": ref, "ratio": ours / ref,
+    for mode, k, method in cases:
+        ours, ref = statistics.median(times[(mode, k, method)]), statistics.median(native[k])
+        records.append({"mode": mode, "spp": k, "method": method, "ours_s": ours, "native_s": ref, "ratio": ours / ref,
                         "ours_ns_per_sample": ours / (pixels * k) * 1e9,
                         "native_ns_per_sample": ref / (pixels * k) * 1e9,
                         "goal_ratio": 1.5 if mode == "shared" else (3.0 if k == 64 else None),
-                        "last_run_split_s": split[(mode, k)]})
+                        "last_run_split_s": split[(mode, k, method)]})
     _cli.print_json(records)
     return 0
 

@@ -340,8 +340,9 @@ class CyclesEvaluator:
         from ..core.decorrelation import seed_key
         from .pattern_camera import MAX_TABLE, pattern_camera_source
 
-        if pattern.table is None or pattern.mode not in ("shared", "shift", "rotate_shift") or len(
-                pattern.table) > MAX_TABLE:
+        in_shader = pattern.hashed or (pattern.table is not None and len(pattern.table) <= MAX_TABLE
+                                       and pattern.mode in ("shared", "shift", "rotate_shift"))
+        if not in_shader:
             return self.render_passes(pattern.passes(start, stop), frame, subframe)
         b = stop - start
         tiles_x, tiles_y = self._tiles(b)

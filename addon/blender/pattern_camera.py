@@ -9,7 +9,7 @@ import numpy as np
 from ..core.decorrelation import GOLDEN, SQUARE_SYMMETRIES
 
 MAX_TABLE = 4096
-MODE_CODES = {"shared": 0, "shift": 1, "rotate_shift": 2}
+MODE_CODES = {"shared": 0, "shift": 1, "rotate_shift": 2, "independent": 3}
 
 
 def _int32(value: int) -> int:
@@ -21,8 +21,11 @@ def _floats(values) -> str:
     return ", ".join(f"{float(np.float32(v))!r}" for v in values)
 
 
-def pattern_camera_source(table: np.ndarray, mode: str) -> str:
-    """Shader source with the K x 2 table baked in as constants (one compile per run)."""
+def pattern_camera_source(table: np.ndarray | None, mode: str) -> str:
+    """Shader source with the K x 2 table baked in as constants (one compile per run); without a
+    table (independent random) every (pixel, pass) is hashed instead."""
+    if table is None:
+        table = np.zeros((1, 2))
     k = len(table)
     if k > MAX_TABLE:
         raise ValueError(f"spp: the pattern camera bakes at most {MAX_TABLE} table points, got {k}")
@@ -66,10 +69,14 @@ shader pattern_camera(
         return;
     }}
     int k = first_pass + slot;
-    float px = table_x[k];
-    float py = table_y[k];
     int mode = {MODE_CODES[mode]};
-    if (mode >= 1) {{
+    float px = mode == 3 ? 0.0 : table_x[k];
+    float py = mode == 3 ? 0.0 : table_y[k];
+    if (mode == 3) {{
+        int h = mix32(mix32((row * base_width + col) ^ seed_key) ^ mix32(k * {_int32(GOLDEN)}));
+        px = lsr(h, 8) / 16777216.0;
+        py = lsr(mix32(h ^ {_int32(GOLDEN)}), 8) / 16777216.0;
+    }} else if (mode >= 1) {{
         int h0 = mix32((row * base_width + col) ^ seed_key);
         int h1 = mix32(h0 ^ {_int32(GOLDEN)});
         if (mode == 2) {{

@@ -55,6 +55,19 @@ def pixel_hashes(height: int, width: int, seed: int, count: int) -> np.ndarray:
     return np.stack(out)
 
 
+def sample_hashes(height: int, width: int, key, start: int, stop: int, dim: int) -> np.ndarray:
+    """(B, H, W, dim) uniforms: h = mix(mix(pixel ^ key) ^ mix(pass * golden)), then one more mix
+    per further coordinate; the top 24 bits / 2^24 of each."""
+    pixel = mix32(np.arange(height * width, dtype=np.uint32).reshape(height, width) ^ np.uint32(key))
+    passes = mix32((np.arange(start, stop, dtype=np.uint64) * GOLDEN & 0xFFFFFFFF).astype(np.uint32))
+    h = mix32(pixel[None] ^ passes[:, None, None])
+    out = np.empty((stop - start, height, width, dim))
+    for d in range(dim):
+        out[..., d] = (h >> np.uint32(8)).astype(np.float64) * 2.0**-24
+        h = mix32(h ^ np.uint32(GOLDEN))
+    return out
+
+
 def check_mode(mode: str) -> str:
     if mode not in MODES:
         raise ValueError(f"mode: unknown {mode!r}; allowed: {', '.join(MODES)}")
@@ -75,6 +88,14 @@ class PixelPattern:
         self.height, self.width = height, width
         m = method(name)
         self.shift = self.symmetry = self.full = None
+        self.hashed = False
+        self.hashed = mode == "independent" and name == "random" and dim <= 2 and not params
+        if self.hashed:
+            # Independent uniform samples: each (pixel, pass) hashed, so the film camera can compute
+            # them too. 24 random bits per coordinate (6e-8 of a pixel).
+            self.table = None
+            self.key = np.uint32(seed_key(self.seed))
+            return
         if mode == "independent":
             if m.deterministic and not params.get("scramble"):
                 raise ValueError(f"mode: independent needs a randomized pattern; {name} is deterministic "
@@ -96,6 +117,8 @@ class PixelPattern:
 
     def passes(self, start: int, stop: int) -> np.ndarray:
         """(stop - start, H, W, dim) positions of passes start .. stop-1."""
+        if self.hashed:
+            return sample_hashes(self.height, self.width, self.key, start, stop, self.dim)
         if self.full is not None:
             return np.ascontiguousarray(np.moveaxis(self.full[:, :, start:stop], 2, 0))
         table = self.table[start:stop]  # (B, dim)
