@@ -202,3 +202,17 @@ def test_independent_random_is_hashed_uniform_and_seeded():
     assert np.array_equal(pts, PixelPattern("random", 256, 16, 16, mode="independent", seed=4).all())
     assert not np.array_equal(pts, PixelPattern("random", 256, 16, 16, mode="independent", seed=5).all())
     assert np.array_equal(a.passes(10, 20), np.moveaxis(pts[:, :, 10:20], 2, 0))  # any slice, same numbers
+
+
+def test_generate_reuses_the_best_candidate_cache_with_the_same_bits(tmp_path, monkeypatch):
+    monkeypatch.setenv("SAMPLING_LAB_CACHE", str(tmp_path))
+    direct = bc.best_candidate(600, 2, np.random.default_rng(21))
+    first = generate("best_candidate", 600, seed=21)
+    assert np.array_equal(first, direct) and list((tmp_path / "best_candidate").glob("*.npy"))
+
+    def must_not_run(*args, **kwargs):
+        raise AssertionError("the cached table should have been used")
+
+    monkeypatch.setattr(bc, "best_candidate", must_not_run)
+    again = generate("best_candidate", 400, seed=21)  # a prefix of the cached 600-point table
+    assert np.array_equal(again, direct[:400])

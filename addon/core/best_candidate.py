@@ -180,11 +180,23 @@ def cached_table(n, dim, seed, quality=10, toroidal=True) -> np.ndarray:
     key = hashlib.sha1(f"{dim}-{seed}-{quality}-{toroidal}".encode()).hexdigest()[:16]
     folder = cache_dir()
     for path in sorted(folder.glob(f"{key}-*.npy")):
+        if path.name.endswith(".tmp.npy"):
+            continue
         size = int(path.stem.split("-")[1])
         if size >= n:
             return np.load(path)[:n]
     table = best_candidate(n, dim, np.random.default_rng(seed), quality, toroidal)
-    tmp = folder / f"{key}-{n}.tmp.npy"
+    tmp = folder / f"{key}-{n}.{os.getpid()}.tmp.npy"  # per process: parallel workers never share one
     np.save(tmp, table)
     os.replace(tmp, folder / f"{key}-{n}.npy")
     return table
+
+
+CACHE_FROM = 256  # below this a table is cheaper to make than to look up
+
+
+def cached_or_none(n, dim, seed, quality=10, toroidal=True, density=None):
+    """The registry's cache hook: a cached table for uniform metrics and n >= CACHE_FROM."""
+    if density is not None or n is None or n < CACHE_FROM:
+        return None
+    return cached_table(n, dim, seed, quality, toroidal)

@@ -77,6 +77,7 @@ class Method:
     n_rule: str = "any"  # "any", "power" (n = K^dim), "max_fill" (n may be omitted)
     family: str = "stochastic"
     many: Callable | None = None  # (n, dim, rng, count, **params) -> (count, n, dim), if vectorized
+    cached: Callable | None = None  # (n, dim, seed, **params) -> points or None: a disk cache, same bits
 
     def to_json(self) -> dict:
         return {
@@ -125,7 +126,7 @@ METHODS: dict[str, Method] = {m.name: m for m in [
                    Param("toroidal", bool, True, description="distances wrap around the unit square"),
                    Param("density", np.ndarray, None, description="weight map (rows top-down): denser where "
                          "larger, a non-uniform metric", optional=True)),
-           progressive=True, family="blue-noise"),
+           progressive=True, family="blue-noise", cached=_bc.cached_or_none),
     Method("sobol", "Sobol (scrambled)", "scipy's scrambled Sobol' (LMS + digital shift), Cycles' baseline",
            _p.sobol, progressive=True, max_dim=10, family="low-discrepancy"),
 ]}
@@ -199,6 +200,8 @@ def generate(name: str, n: int | None, *, dim: int = 2, seed: int = 0, **params)
     dim = check_dim(m, dim)
     n = check_n(m, n, dim)
     values = check_params(m, params)
-    rng = np.random.default_rng(check_seed(seed))
-    points = np.ascontiguousarray(m.func(n, dim, rng, **values), dtype=np.float64)
-    return clamp_unit(points)
+    seed = check_seed(seed)
+    points = m.cached(n, dim, seed, **values) if m.cached is not None else None
+    if points is None:
+        points = m.func(n, dim, np.random.default_rng(seed), **values)
+    return clamp_unit(np.array(points, dtype=np.float64))
