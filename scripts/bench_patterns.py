@@ -48,8 +48,11 @@ def main(args) -> int:
     ref_t, ref = timed(lambda: qmc.PoissonDisk(d=2, radius=0.01, rng=0).fill_space(), repeat=1)
     records.append({"case": "poisson maximal r=0.01", "ours_s": ours_t, "scipy_s": ref_t,
                     "speedup": ref_t / ours_t, "goal_speedup": 25, "ours": coverage(ours), "scipy": coverage(ref)})
+    from addon.core.best_candidate import best_candidate
+
     for n, goal in ((2560, 0.5), (16384, 10.0)) if not args.quick else ((2560, 0.5),):
-        t, pts = timed(lambda n=n: generate("best_candidate", n, seed=0), repeat=1)
+        # Timed before caching (generate() would serve a cached table).
+        t, pts = timed(lambda n=n: best_candidate(n, 2, np.random.default_rng(0)), repeat=1)
         d = cKDTree(pts, boxsize=1.0).query(pts, k=2)[0][:, 1].min()
         records.append({"case": f"best_candidate q=10 n={n}", "ours_s": t, "goal_s": goal,
                         "rho": d / hexagonal_distance(n)})
