@@ -8,6 +8,7 @@ from dataclasses import asdict
 
 import numpy as np
 
+from ..core.comparison import mode_for
 from ..core.metrics import error_summary
 from ..core.study import NATIVE, StudyPoint, alias_energy
 
@@ -58,7 +59,7 @@ def run_point(point: StudyPoint) -> dict:
             image = evaluator.render_native(point.spp, "BOX", 1.0, seed=point.seed)[..., :3].astype(np.float64)
             timing = {"generation": 0.0, "render": time.perf_counter() - t1, "accumulate": 0.0}
         else:
-            mode = "shared" if point.method == "regular" else point.mode
+            mode = mode_for(point.method, point.mode)
             run = RenderSpec(scene=point.scene, method=point.method, spp=point.spp, mode=mode, seed=point.seed,
                              width=spec.width, height=spec.height, frame=spec.frame)
             final = None
