@@ -131,9 +131,20 @@ class _Grid:
         """Squares [x0, x0+size) x [y0, y0+size) lying wholly inside one existing disk."""
         half = size / 2.0
         px, py = self.neighbours(ci, cj)
-        fx = np.abs(_wrap((x0 + half)[:, None] - px, self.toroidal)) + half
-        fy = np.abs(_wrap((y0 + half)[:, None] - py, self.toroidal)) + half
-        return (fx * fx + fy * fy < self.r * self.r).any(axis=1)
+        # Farthest corner from each neighbour point, computed in place (these arrays are the hot path).
+        fx = np.subtract((x0 + half)[:, None], px, out=px)
+        fy = np.subtract((y0 + half)[:, None], py, out=py)
+        if self.toroidal:
+            fx -= np.round(fx)
+            fy -= np.round(fy)
+        np.abs(fx, out=fx)
+        np.abs(fy, out=fy)
+        fx += half
+        fy += half
+        np.multiply(fx, fx, out=fx)
+        np.multiply(fy, fy, out=fy)
+        fx += fy
+        return (fx < self.r * self.r).any(axis=1)
 
     def throw(self, ci, cj, x, y, rng) -> np.ndarray:
         """Accept darts (one per distinct cell) group by group; return the accepted mask."""
