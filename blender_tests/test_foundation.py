@@ -15,14 +15,18 @@ BLENDER_MODULES = {"bpy", "mathutils", "bmesh", "gpu", "blf", "addon_utils", "bp
 def test_manifest_fields():
     m = tomllib.loads((ROOT / "blender_manifest.toml").read_text())
     assert m["id"] == "sampling_lab" and m["name"] == "Sampling Lab"
-    assert m["blender_version_min"] == "5.0.0"
+    assert m["blender_version_min"] == "4.5.0"  # measured: the suite passes on 4.5.15 (README)
     assert m["license"] == ["SPDX:GPL-3.0-or-later"]
     assert not m["tagline"].endswith((".", "!", "?"))
     assert m["permissions"]["files"] and "linux-x64" in m["platforms"] and m["wheels"]
 
 
 def test_zip_passes_blenders_validator(extension_zip):
-    cli = Path(sysconfig.get_paths()["platlib"]) / "bpy/5.0/scripts/addons_core/bl_pkg/cli/blender_ext.py"
+    import bpy  # noqa: F401  (before addon.blender)
+
+    from addon.blender.compat import extension_cli
+
+    cli = extension_cli()
     done = subprocess.run([sys.executable, str(cli), "validate", str(extension_zip)], capture_output=True, text=True)
     assert done.returncode == 0, done.stdout + done.stderr
     import zipfile
@@ -40,7 +44,10 @@ def test_installed_and_bundled_wheels_import(installed_addon):
     assert ADDON_MODULE in bpy.context.preferences.addons
     assert addon_utils.check(ADDON_MODULE)[1]
     code = "import OpenEXR, colour; print(OpenEXR.__file__); print(colour.__file__)"
-    site = Path(bpy.utils.user_resource("EXTENSIONS")) / ".local/lib/python3.11/site-packages"
+    from addon.blender.compat import extensions_site_packages
+
+    site = extensions_site_packages()
+    assert site is not None, "the installer put no extensions site-packages on sys.path"
     assert (site / "OpenEXR").exists() or any(site.glob("OpenEXR*")), list(site.iterdir())
     assert (site / "colour").is_dir()
     done = subprocess.run([sys.executable, "-S", "-c", f"import sys; sys.path.insert(0, {str(site)!r}); "

@@ -1,8 +1,15 @@
-"""Build dist/sampling_lab-<version>.zip with Blender's own extension builder.
+"""Build the extension zip with Blender's own extension builder, one zip for every supported line.
 
 Stages the manifest, addon/ contents, scenes/ and the bundled wheels (OpenEXR,
-colour-science and its non-numpy dependencies: Blender ships numpy), then runs
-blender_ext.py build and validate from the bpy wheel.
+colour-science and its non-numpy dependencies: Blender ships numpy) for every Python the
+supported Blender lines bundle (scripts/env/lines.txt: 3.11 for 4.5/5.0, 3.13 for 5.1-5.3),
+then runs blender_ext.py build and validate from the running bpy module. The builder writes
+the manifest's ``python_versions`` from the wheels' tags. One platform gives
+dist/sampling_lab-<version>.zip; several give one zip per platform (``--split-platforms``),
+named sampling_lab-<version>-<platform>.zip.
+
+The bundled versions are the Python 3.11 pins (scripts/env/py311.txt): colour-science 0.4.6 is
+pure Python and runs on numpy 1.26 and 2.x alike; the binary wheels exist for both Pythons.
 """
 
 from __future__ import annotations
@@ -26,18 +33,23 @@ PIP_PLATFORM = {  # Blender platform -> pip --platform tag
 
 
 def blender_ext_cli() -> Path:
-    import sysconfig
+    import bpy  # noqa: F401  (the running bpy module ships Blender's own extension builder and validator)
 
-    # The bpy wheel ships Blender's own extension builder and validator.
-    cli = Path(sysconfig.get_paths()["platlib"]) / "bpy/5.0/scripts/addons_core/bl_pkg/cli/blender_ext.py"
-    if not cli.exists():
-        raise FileNotFoundError(f"Blender's extension CLI not found at {cli}")
-    return cli
+    from addon.blender.compat import extension_cli
+
+    return extension_cli()
+
+
+def python_versions() -> list[str]:
+    """Every Python a supported Blender line bundles (scripts/env/lines.txt, third column)."""
+    rows = [line.split() for line in (ROOT / "scripts/env/lines.txt").read_text().splitlines()
+            if line.strip() and not line.startswith("#")]
+    return sorted({row[2] for row in rows})
 
 
 def pinned_versions() -> dict[str, str]:
     pins = {}
-    for line in (ROOT / "requirements.txt").read_text().splitlines():
+    for line in (ROOT / "scripts/env/py311.txt").read_text().splitlines():
         line = line.split("#")[0].strip()
         if "==" in line:
             name, ver = line.split("==")
@@ -45,19 +57,24 @@ def pinned_versions() -> dict[str, str]:
     return pins
 
 
-def download_wheels(platform: str, cache: Path) -> list[Path]:
+def download_wheels(platform: str, python: str, cache: Path) -> list[Path]:
     pins = pinned_versions()
-    target = cache / platform
+    target = cache / f"{platform}-cp{python.replace('.', '')}"
     target.mkdir(parents=True, exist_ok=True)
     specs = [f"{name}=={pins[name.lower().replace('_', '-')]}" for name in WHEEL_REQUIREMENTS]
-    have = list(target.glob("*.whl"))
-    if len(have) < len(specs):
-        print(f"==> downloading wheels for {platform}", flush=True)
-        subprocess.run(
-            [sys.executable, "-m", "pip", "download", "--quiet", "--no-deps", "--only-binary=:all:",
-             "--python-version", "3.11", "--platform", PIP_PLATFORM[platform], "-d", str(target), *specs],
-            check=True,
-        )
+    stamp = target / "specs.txt"
+    if stamp.exists() and stamp.read_text() == "\n".join(specs) and len(list(target.glob("*.whl"))) == len(specs):
+        return sorted(target.glob("*.whl"))
+    for old in target.glob("*.whl"):
+        old.unlink()
+    print(f"==> downloading wheels for {platform}, Python {python}", flush=True)
+    subprocess.run(
+        [sys.executable, "-m", "pip", "download", "--quiet", "--no-deps", "--only-binary=:all:",
+         "--disable-pip-version-check", "--python-version", python, "--platform", PIP_PLATFORM[platform],
+         "-d", str(target), *specs],
+        check=True,
+    )
+    stamp.write_text("\n".join(specs))
     return sorted(target.glob("*.whl"))
 
 
@@ -69,7 +86,7 @@ def manifest_text(platforms: list[str], wheels: list[str]) -> str:
     return re.sub(r"^platforms = \[.*?\]", lambda _: plat_line, text, count=1, flags=re.M)
 
 
-def build(platforms: list[str], out_dir: Path, write_manifest: bool = False) -> Path:
+def build(platforms: list[str], out_dir: Path, write_manifest: bool = False) -> list[Path]:
     manifest = tomllib.loads((ROOT / "blender_manifest.toml").read_text())
     unknown = [p for p in platforms if p not in PIP_PLATFORM]
     if unknown:
@@ -83,22 +100,32 @@ def build(platforms: list[str], out_dir: Path, write_manifest: bool = False) -> 
     (stage / "wheels").mkdir()
     names: list[str] = []
     for platform in platforms:
-        for whl in download_wheels(platform, cache):
-            if whl.name not in names:
-                shutil.copy2(whl, stage / "wheels" / whl.name)
-                names.append(whl.name)
+        for python in python_versions():
+            for whl in download_wheels(platform, python, cache):
+                if whl.name not in names:
+                    shutil.copy2(whl, stage / "wheels" / whl.name)
+                    names.append(whl.name)
     names.sort(key=lambda n: (not n.endswith("none-any.whl"), n))
     (stage / "blender_manifest.toml").write_text(manifest_text(platforms, names))
     if write_manifest:
         (ROOT / "blender_manifest.toml").write_text(manifest_text(manifest["platforms"], names))
     out_dir.mkdir(parents=True, exist_ok=True)
-    zip_path = out_dir / f"{manifest['id']}-{manifest['version']}.zip"
+    base = f"{manifest['id']}-{manifest['version']}"
+    for old in out_dir.glob(f"{base}*.zip"):
+        old.unlink()
     cli = blender_ext_cli()
-    subprocess.run([sys.executable, str(cli), "build", "--source-dir", str(stage),
-                    "--output-filepath", str(zip_path)], check=True, stdout=subprocess.DEVNULL)
-    subprocess.run([sys.executable, str(cli), "validate", str(zip_path)], check=True)
-    print(f"==> built {zip_path.relative_to(ROOT) if zip_path.is_relative_to(ROOT) else zip_path}")
-    return zip_path
+    if len(platforms) == 1:
+        cmd = ["--output-filepath", str(out_dir / f"{base}.zip")]
+    else:  # one zip per platform: each carries only its own wheels (both Pythons)
+        cmd = ["--output-dir", str(out_dir), "--split-platforms"]
+    subprocess.run([sys.executable, str(cli), "build", "--source-dir", str(stage), *cmd],
+                   check=True, stdout=subprocess.DEVNULL)
+    zips = sorted(out_dir.glob(f"{base}*.zip"))
+    for zip_path in zips:
+        subprocess.run([sys.executable, str(cli), "validate", str(zip_path)], check=True, stdout=subprocess.DEVNULL)
+        print(f"==> built {zip_path.relative_to(ROOT) if zip_path.is_relative_to(ROOT) else zip_path} "
+              f"({zip_path.stat().st_size / 2**20:.0f} MiB)")
+    return zips
 
 
 def main(args) -> int:

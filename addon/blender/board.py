@@ -22,6 +22,8 @@ from ..core.comparison import load_reference, load_results
 from ..core.decorrelation import PixelPattern
 from ..core.exr_io import read_exr, srgb_bytes, write_png
 from ..core.metrics import worst_window
+from .compat import node_tree
+from .materials import emission_material
 from .pointcloud import pattern_object
 
 GAP = 8
@@ -46,31 +48,17 @@ class Placement:
 def _image_material(name: str, image_path: Path):
     image = bpy.data.images.load(str(image_path), check_existing=False)
     image.colorspace_settings.name = "Non-Color"  # bytes pass through unchanged with the Raw view
-    mat = bpy.data.materials.new(name)
-    nt = mat.node_tree
-    for node in list(nt.nodes):
-        nt.nodes.remove(node)
+    mat, nt, emission = emission_material(name)
     tex = nt.nodes.new("ShaderNodeTexImage")
     tex.image = image
     tex.interpolation = "Closest"
     tex.extension = "EXTEND"
-    emission = nt.nodes.new("ShaderNodeEmission")
-    out = nt.nodes.new("ShaderNodeOutputMaterial")
     nt.links.new(tex.outputs["Color"], emission.inputs["Color"])
-    nt.links.new(emission.outputs[0], out.inputs["Surface"])
     return mat
 
 
 def _flat_material(name: str, colour):
-    mat = bpy.data.materials.new(name)
-    nt = mat.node_tree
-    for node in list(nt.nodes):
-        nt.nodes.remove(node)
-    emission = nt.nodes.new("ShaderNodeEmission")
-    emission.inputs["Color"].default_value = (*colour, 1.0)
-    out = nt.nodes.new("ShaderNodeOutputMaterial")
-    nt.links.new(emission.outputs[0], out.inputs["Surface"])
-    return mat
+    return emission_material(name, colour)[0]
 
 
 def _quad(scene, name: str, x: float, y: float, w: float, h: float, material, z: float = 0.0):
@@ -223,7 +211,7 @@ def _setup_render(scene, width: int, height: int) -> None:
     scene.view_settings.exposure = 0.0
     scene.view_settings.gamma = 1.0
     world = bpy.data.worlds.new("SamplingLab Board World")
-    bg = world.node_tree.nodes.get("Background")
+    bg = node_tree(world).nodes.get("Background")
     bg.inputs["Color"].default_value = (*BACKGROUND, 1.0)
     scene.world = world
     cam_data = bpy.data.cameras.new("SamplingLab Board Camera")

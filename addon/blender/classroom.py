@@ -18,6 +18,7 @@ from ..core.exr_io import srgb_bytes, write_png
 from ..core.registry import METHODS, generate
 from ..core.render_job import RenderSpec, finish, run_render
 from ..core.scene_spec import load_scene
+from .compat import node_tree
 
 
 @dataclass(frozen=True)
@@ -120,7 +121,7 @@ def _reveal_animation(points: np.ndarray, blend_path: Path, frames: int) -> None
     obj = pattern_object(points, "Best candidate", scene=scene)
     mat = obj.data.materials[0].copy()
     obj.data.materials[0] = mat
-    nt = mat.node_tree
+    nt = node_tree(mat)
     emission = next(n for n in nt.nodes if n.type == "EMISSION")
     out = next(n for n in nt.nodes if n.type == "OUTPUT_MATERIAL")
     index = nt.nodes.new("ShaderNodeAttribute")

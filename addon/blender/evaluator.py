@@ -21,6 +21,7 @@ import bpy
 import numpy as np
 
 from ..core.exr_io import read_exr, read_exr_planes, write_positions_exr
+from . import compat
 
 SHADER_PATH = Path(__file__).with_name("film_camera.osl")
 MAX_BATCH_PIXELS = 1 << 22  # 4 Mpx per batched render
@@ -31,12 +32,6 @@ MIN_SIDE = 4  # smaller renders come out 4 px wide anyway
 @functools.lru_cache(maxsize=1)
 def _film_camera_source() -> str:
     return SHADER_PATH.read_text()
-
-
-def _ensure_oslquery_importable() -> None:
-    site = os.path.join(bpy.utils.resource_path("LOCAL"), "python", "lib", "python3.11", "site-packages")
-    if os.path.isdir(site) and site not in sys.path:
-        sys.path.append(site)  # the module build keeps oslquery there, off sys.path
 
 
 def scratch_dir() -> Path:
@@ -183,12 +178,7 @@ class CyclesEvaluator:
             layer = sc.view_layers[0]
             passes.set(layer, "use_pass_object_index", True)
             passes.set(layer, "use_pass_material_index", True)
-            img = sc.render.image_settings
-            passes.set(img, "file_format", img.file_format)  # restored after media_type (which resets it)
-            passes.set(img, "color_mode", img.color_mode)
-            passes.set(img, "color_depth", img.color_depth)
-            passes.set(img, "exr_codec", img.exr_codec)
-            passes.set(img, "media_type", "MULTI_LAYER_IMAGE")
+            compat.set_multilayer_exr(sc.render.image_settings, passes.set)
         self.counter += 1
         path = self.scratch / f"pass_{self.counter}.exr"
         sc.render.filepath = str(path)
@@ -219,6 +209,7 @@ class CyclesEvaluator:
         compiled again only when the source changes, so one object per slot ever exists."""
         cam = self._cameras.get(slot)
         if cam is None:
+            compat.ensure_oslquery()  # before custom_shader: assigning it runs Cycles' OSL update
             text = bpy.data.texts.new("sampling_lab_camera.osl")
             data = bpy.data.cameras.new("SamplingLabFilmCamera")
             data.type = "CUSTOM"
@@ -245,7 +236,7 @@ class CyclesEvaluator:
         return cam
 
     def _compile(self, cam, source: str) -> None:
-        _ensure_oslquery_importable()
+        compat.ensure_oslquery()
         import cycles.osl  # noqa: F401  (Blender's own Cycles add-on module)
 
         _, data, text = cam

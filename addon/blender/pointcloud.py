@@ -7,17 +7,14 @@ import math
 import bpy
 import numpy as np
 
+from .materials import emission_material
+
 
 def _point_material():
     mat = bpy.data.materials.get("SamplingLab Points")
     if mat is not None:
         return mat
-    mat = bpy.data.materials.new("SamplingLab Points")
-    nt = mat.node_tree
-    for node in list(nt.nodes):
-        nt.nodes.remove(node)
-    out = nt.nodes.new("ShaderNodeOutputMaterial")
-    emission = nt.nodes.new("ShaderNodeEmission")
+    mat, nt, emission = emission_material("SamplingLab Points")
     attr = nt.nodes.new("ShaderNodeAttribute")
     attr.attribute_type = "GEOMETRY"
     attr.attribute_name = "order"  # index / (N - 1): generation order in 0..1
@@ -26,7 +23,6 @@ def _point_material():
     ramp.color_ramp.elements[1].color = (1.0, 0.3, 0.05, 1.0)
     nt.links.new(attr.outputs["Fac"], ramp.inputs["Fac"])
     nt.links.new(ramp.outputs["Color"], emission.inputs["Color"])
-    nt.links.new(emission.outputs[0], out.inputs["Surface"])
     return mat
 
 

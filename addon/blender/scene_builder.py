@@ -7,17 +7,8 @@ import math
 import bpy
 
 from ..core.scene_spec import SceneSpec, load_scene
-
-
-def _emission_material(name: str):
-    mat = bpy.data.materials.new(name)
-    nt = mat.node_tree
-    for node in list(nt.nodes):
-        nt.nodes.remove(node)
-    out = nt.nodes.new("ShaderNodeOutputMaterial")
-    emission = nt.nodes.new("ShaderNodeEmission")
-    nt.links.new(emission.outputs[0], out.inputs["Surface"])
-    return mat, nt, emission
+from .compat import node_tree
+from .materials import emission_material
 
 
 def _math(nt, op, a, b=None):
@@ -68,7 +59,7 @@ SIGNATURE_AOV = "sampling_lab_signature"
 def _material(name: str, colour_of):
     """An emission material whose colour socket colour_of(node_tree) builds. A builder may also
     return the texture-cell index of the repeating pattern, written to the signature AOV."""
-    mat, nt, emission = _emission_material(name)
+    mat, nt, emission = emission_material(name)
     built = colour_of(nt)
     colour, cell = built if isinstance(built, tuple) else (built, None)
     nt.links.new(colour, emission.inputs["Color"])
@@ -247,7 +238,7 @@ BUILDERS = {"checkerboard": _build_checkerboard, "fence": _build_fence,
 
 def _world(scene, colour):
     world = bpy.data.worlds.new("SamplingLab World")
-    nt = world.node_tree
+    nt = node_tree(world)
     bg = nt.nodes.get("Background") or nt.nodes.new("ShaderNodeBackground")
     bg.inputs["Color"].default_value = (*colour, 1.0)
     bg.inputs["Strength"].default_value = 1.0
