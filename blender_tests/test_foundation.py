@@ -5,7 +5,6 @@ import subprocess
 import sys
 import sysconfig
 import tomllib
-from pathlib import Path
 
 from conftest import ADDON_MODULE, ROOT
 
