@@ -25,7 +25,8 @@ CAMERAS = {
 
 def position_scene(bpy, cam: CameraSpec, res):
     """A large plane at z = 0 whose emission is its world position (a smooth, exact probe)."""
-    from addon.blender.scene_builder import _camera, _emission_material
+    from addon.blender.materials import emission_material
+    from addon.blender.scene_builder import _camera
 
     scene = bpy.data.scenes.new("probe")
     scene.render.engine = "CYCLES"
@@ -37,7 +38,7 @@ def position_scene(bpy, cam: CameraSpec, res):
     mesh = bpy.data.meshes.new("plane")
     e = 8.0  # small: float32 hit positions on a big triangle would limit the probe itself
     mesh.from_pydata([(-e, -e, 0), (e, -e, 0), (e, e, 0), (-e, e, 0)], [], [(0, 1, 2, 3)])
-    mat, nt, emission = _emission_material("position")
+    mat, nt, emission = emission_material("position")
     geo = nt.nodes.new("ShaderNodeNewGeometry")
     nt.links.new(geo.outputs["Position"], emission.inputs["Color"])
     mesh.materials.append(mat)
