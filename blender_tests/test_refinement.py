@@ -93,7 +93,8 @@ def test_adaptive_bad_input(spec, message):
 
 def two_objects_scene(bpy):
     """Two touching planes of the same colour, pass indices 1 and 2, seen from above."""
-    from addon.blender.scene_builder import _camera, _emission_material
+    from addon.blender.materials import emission_material
+    from addon.blender.scene_builder import _camera
     from addon.core.scene_spec import CameraSpec, SceneSpec
 
     scene = bpy.data.scenes.new("two objects")
@@ -102,7 +103,7 @@ def two_objects_scene(bpy):
     scene.cycles.max_bounces = 0
     _camera(scene, SceneSpec("two", "two", "two", (24, 16), CameraSpec("ORTHO", (0.1, 0, 5), (0, 0, 0),
                                                                        ortho_scale=3.0)))
-    mat, _, emission = _emission_material("same colour")
+    mat, _, emission = emission_material("same colour")
     emission.inputs["Color"].default_value = (0.6, 0.5, 0.4, 1.0)
     for index, (x0, x1) in enumerate(((-3.0, 0.0), (0.0, 3.0)), start=1):
         mesh = bpy.data.meshes.new(f"half {index}")
