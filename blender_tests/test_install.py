@@ -10,10 +10,14 @@ from __future__ import annotations
 
 import os
 import sys
+from pathlib import Path
 
 from conftest import ADDON_MODULE, USER_RESOURCES
 
 ROOT_PACKAGES = ("OpenEXR", "colour", "scipy")
+# The same render made on Blender 5.3.0; every line must reproduce it (SAMPLING_LAB_WRITE_GOLDEN=1 rewrites it).
+GOLDEN = Path(__file__).with_name("golden") / "install_checkerboard_jitter16_shift.npy"
+GOLDEN_TOLERANCE = 1e-5  # float32 noise; measured across 4.5.15, 5.0.1, 5.1.2, 5.2.4, 5.3.0 (README)
 
 
 def test_install_enable_pattern_render_read_back(installed_addon, tmp_path):
@@ -53,6 +57,19 @@ def test_install_enable_pattern_render_read_back(installed_addon, tmp_path):
     with OpenEXR.File(str(exr)) as f:
         rgb = next(iter(f.channels().values())).pixels.copy()
     assert rgb.shape[:2] == (24, 32)
+    import numpy as np  # bpy's own dependency
+
+    if os.environ.get("SAMPLING_LAB_WRITE_GOLDEN") == "1":
+        GOLDEN.parent.mkdir(exist_ok=True)
+        np.save(GOLDEN, rgb[..., :3])
+    if os.environ.get("SAMPLING_LAB_DUMP_DIR"):
+        import bpy as _bpy
+
+        np.save(Path(os.environ["SAMPLING_LAB_DUMP_DIR"]) / f"install_{_bpy.app.version_string}.npy", rgb[..., :3])
+    diff = np.abs(rgb[..., :3].astype(np.float64) - np.load(GOLDEN).astype(np.float64))
+    assert diff.max() <= GOLDEN_TOLERANCE, (
+        f"this line's render differs from 5.3.0's by {diff.max():.3g} (mean {diff.mean():.3g}) at "
+        f"{int((diff > GOLDEN_TOLERANCE).sum())} values")
     light = float(rgb[..., 1].max())
     assert 0.5 < light <= 1.0 and float(rgb[..., 1].min()) < 0.2  # checker squares, both colours
     # colour-science puts a stand-in under this name when matplotlib is missing; a real import has a file

@@ -18,6 +18,7 @@ import re
 import shutil
 import subprocess
 import sys
+import tempfile
 import tomllib
 from pathlib import Path
 
@@ -92,9 +93,9 @@ def build(platforms: list[str], out_dir: Path, write_manifest: bool = False) -> 
     if unknown:
         raise ValueError(f"--platforms: unknown {unknown}; allowed {sorted(PIP_PLATFORM)}")
     cache = ROOT / "build" / "wheels"
-    stage = ROOT / "build" / "stage"
-    if stage.exists():
-        shutil.rmtree(stage)
+    (ROOT / "build").mkdir(exist_ok=True)
+    stage_root = Path(tempfile.mkdtemp(prefix="stage-", dir=ROOT / "build"))  # concurrent builds never share one
+    stage = stage_root / "sampling_lab"
     shutil.copytree(ROOT / "addon", stage, ignore=shutil.ignore_patterns("__pycache__", "*.pyc"))
     shutil.copytree(ROOT / "scenes", stage / "scenes")
     (stage / "wheels").mkdir()
@@ -120,6 +121,7 @@ def build(platforms: list[str], out_dir: Path, write_manifest: bool = False) -> 
         cmd = ["--output-dir", str(out_dir), "--split-platforms"]
     subprocess.run([sys.executable, str(cli), "build", "--source-dir", str(stage), *cmd],
                    check=True, stdout=subprocess.DEVNULL)
+    shutil.rmtree(stage_root, ignore_errors=True)
     zips = sorted(out_dir.glob(f"{base}*.zip"))
     for zip_path in zips:
         subprocess.run([sys.executable, str(cli), "validate", str(zip_path)], check=True, stdout=subprocess.DEVNULL)
