@@ -211,6 +211,7 @@ class CyclesEvaluator:
         if cam is None:
             compat.ensure_oslquery()  # before custom_shader: assigning it runs Cycles' OSL update
             text = bpy.data.texts.new("sampling_lab_camera.osl")
+            text.from_string(source)  # assigning an empty text makes Cycles print "No shader function defined"
             data = bpy.data.cameras.new("SamplingLabFilmCamera")
             data.type = "CUSTOM"
             data.custom_mode = "INTERNAL"
