@@ -149,7 +149,7 @@ def test_same_seed_same_bits_other_seed_differs():
     (lambda: generate("random", 0), r"n: must be an integer in \[1"),
     (lambda: generate("random", 2.5), r"n: must be an integer"),
     (lambda: generate("nope", 4), r"method: unknown 'nope'"),
-    (lambda: generate("lp", 4, dim=3), r"dim: lp allows an integer in \[1, 2\]"),
+    (lambda: generate("lp", 4, dim=3), r"dim: lp allows an integer in \[2, 2\]"),
     (lambda: generate("halton", 4, dim=11), r"dim: halton allows an integer in \[1, 10\]"),
     (lambda: generate("best_candidate", 4, quality=0), r"quality: best_candidate allows \[1, 1000\]"),
     (lambda: generate("semijitter", 16, amplitude=-0.1), r"amplitude: semijitter allows \[0, 1\]"),

@@ -70,7 +70,7 @@ def test_classroom_operator_and_add_pattern(ui):
     bpy, s, out = ui
     assert bpy.ops.sampling.classroom(preset="points_halton") == {"FINISHED"}
     assert (out / "classroom" / "points_halton.png").is_file()
-    s.method, s.count, s.amplitude = "semijitter", 49, 0.3
+    s.method, s.count, s.params.semijitter.amplitude = "semijitter", 49, 0.3
     assert bpy.ops.sampling.add_pattern() == {"FINISHED"}
 
 

@@ -82,9 +82,8 @@ def _frames(scene: str, frames: list[int], rows: list[tuple[str, dict]]):
 
 def _point_set(method_name: str):
     def run(out: Path, small: bool, name: str) -> Path:
-        n = 64 if small else 256
-        params = {"amplitude": 0.5} if method_name == "semijitter" else {}
-        pts = generate(method_name, n, seed=1, **params)
+        n = 64 if small else 256  # squares: valid for every n rule in 2-D
+        pts = generate(method_name, n, seed=1)  # the registry's default parameters
         size = 160 if small else 320
         spectrum = figures.periodogram_image(periodogram(pts, 16 if small else 32)["image"], size)
         cells = [[figures.points_image(pts, size, radius=2.5), spectrum[:size, :size]],
@@ -225,9 +224,9 @@ _add("flicker", "Slow motion: small objects flicker at 1 spp", _frames("small_ob
 _add("wagon_wheel", "Wagon wheel: one time sample per frame vs 16", _frames("wagon_wheel", [10, 11, 12, 13, 14], [
     ("1 time sample", {"method": "jitter", "spp": 16, "mode": "shift"}),
     ("16 time samples", {"method": "jitter", "spp": 64, "mode": "shift", "time_samples": 16})]))
-for _name in ("regular", "random", "jitter", "semijitter", "nrooks", "hammersley", "halton", "lp", "poisson",
-              "best_candidate"):
-    _add(f"points_{_name}", f"Point set: {METHODS[_name].label}, with its periodogram", _point_set(_name))
+for _name, _method in METHODS.items():  # every registered method that makes 2-D points
+    if _method.min_dim <= 2 <= _method.max_dim:
+        _add(f"points_{_name}", f"Point set: {_method.label}, with its periodogram", _point_set(_name))
 _add("mitchell_incremental", "Mitchell's incremental demo: 10, 40, 160, 640, 2560 samples", _mitchell_incremental)
 _add("adaptive", "Adaptive refinement: 1 spp | 1/2 spp | adaptive | map", _adaptive)
 _add("whitted", "Whitted's recursive refinement: phases I, II, III", _whitted)

@@ -4,8 +4,6 @@ modal operators and timers never run)."""
 
 from __future__ import annotations
 
-import time
-
 import bpy
 
 
@@ -76,7 +74,6 @@ class JobOperator:
         self._timer = wm.event_timer_add(0.05, window=context.window)
         wm.progress_begin(0, 100)
         wm.modal_handler_add(self)
-        self._started = time.perf_counter()
         return {"RUNNING_MODAL"}
 
     def modal(self, context, event):

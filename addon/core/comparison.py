@@ -24,8 +24,8 @@ from .render_job import RenderSpec, run_render
 
 
 def mode_for(method_name: str, mode: str) -> str:
-    """regular is the lecture's pixel-centre grid: the same pattern in every pixel."""
-    return "shared" if method_name == "regular" else mode
+    """The mode a method is rendered with: its registry default_mode (regular: shared), else the one asked."""
+    return method(method_name).default_mode or mode
 
 
 def result_dir(out: Path, method_name: str, spp: int) -> Path:

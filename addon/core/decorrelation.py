@@ -88,8 +88,7 @@ class PixelPattern:
         self.height, self.width = height, width
         m = method(name)
         self.shift = self.symmetry = self.full = None
-        self.hashed = False
-        self.hashed = mode == "independent" and name == "random" and dim <= 2 and not params
+        self.hashed = mode == "independent" and m.hashed_in_camera and dim <= 2 and not params
         if self.hashed:
             # Independent uniform samples: each (pixel, pass) hashed, so the film camera can compute
             # them too. 24 random bits per coordinate (6e-8 of a pixel).

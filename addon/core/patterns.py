@@ -19,7 +19,7 @@ from .radical_inverse import (
 from .unit_interval import PRIMES
 
 
-def grid_side(n: int, dim: int) -> int:
+def grid_side(n: int, dim: int) -> int | None:
     """K with K**dim == n, or None."""
     k = round(n ** (1.0 / dim))
     for cand in (k - 1, k, k + 1):
@@ -79,11 +79,11 @@ def nrooks_many(n, dim, rng, count):
     return (np.swapaxes(rows, 1, 2) + rng.random((count, n, dim))) / n
 
 
-def halton(n, dim, rng, scramble=False, start=0):
+def halton(n, dim, rng, scramble=False):
     out = np.empty((n, dim))
     for d, base in enumerate(PRIMES[:dim]):
         perms = random_digit_permutations(base, rng) if scramble else None
-        radical_inverse_range(base, start, n, perms, out=out[:, d])  # column written in place
+        radical_inverse_range(base, 0, n, perms, out=out[:, d])  # column written in place
     return out
 
 

@@ -73,17 +73,27 @@ class Method:
     params: tuple[Param, ...] = ()
     deterministic: bool = False
     progressive: bool = False  # every prefix is itself a valid pattern of the method
+    min_dim: int = 1
     max_dim: int = 10
     n_rule: str = "any"  # "any", "power" (n = K^dim), "max_fill" (n may be omitted)
     family: str = "stochastic"
     many: Callable | None = None  # (n, dim, rng, count, **params) -> (count, n, dim), if vectorized
     cached: Callable | None = None  # (n, dim, seed, **params) -> points or None: a disk cache, same bits
+    # The decorrelation mode comparisons and the study always render this method with, whatever mode they
+    # are given (regular: the lecture's pixel-centre grid, the same pattern in every pixel); None: the one asked.
+    default_mode: str | None = None
+    # Independent uniform samples: in independent mode each (pixel, pass) is hashed, by numpy and by the
+    # pattern camera alike, instead of a table per pixel (2-D, default parameters).
+    hashed_in_camera: bool = False
+    in_default_study: bool = True  # part of the study's default method list
 
     def to_json(self) -> dict:
         return {
             "name": self.name, "label": self.label, "description": self.description,
             "deterministic": self.deterministic, "progressive": self.progressive,
-            "max_dim": self.max_dim, "n_rule": self.n_rule, "family": self.family,
+            "min_dim": self.min_dim, "max_dim": self.max_dim, "n_rule": self.n_rule, "family": self.family,
+            "default_mode": self.default_mode, "hashed_in_camera": self.hashed_in_camera,
+            "in_default_study": self.in_default_study,
             "params": [{"name": p.name, "type": "array" if p.kind is np.ndarray else p.kind.__name__,
                         "default": p.default,
                         "min": p.minimum, "max": p.maximum, "description": p.description}
@@ -95,16 +105,16 @@ _SCRAMBLE = Param("scramble", bool, False, description="random digit permutation
 
 METHODS: dict[str, Method] = {m.name: m for m in [
     Method("regular", "Regular", "Uniform grid, one sample at each cell centre (K^dim points)",
-           _p.regular, deterministic=True, n_rule="power", family="stratified"),
+           _p.regular, deterministic=True, n_rule="power", family="stratified", default_mode="shared"),
     Method("random", "Random", "N independent uniform samples", _p.random, progressive=True,
-           many=_p.random_many),
+           many=_p.random_many, hashed_in_camera=True),
     Method("jitter", "Jittered", "One uniform sample in each of K^dim equal cells", _p.jitter,
            n_rule="power", family="stratified", many=_p.jitter_many),
     Method("semijitter", "Semi-jittered",
            "One sample per cell, moving only within a centred box of the given fraction of the cell",
            _p.semijitter, params=(Param("amplitude", float, 0.5, 0.0, 1.0,
                                         "box size as a fraction of the cell: 1 = jitter, 0 = regular"),),
-           n_rule="power", family="stratified", many=_p.semijitter_many),
+           n_rule="power", family="stratified", many=_p.semijitter_many, in_default_study=False),
     Method("nrooks", "N-rooks", "One sample in every row and column (Latin hypercube)", _p.nrooks,
            family="stratified", many=_p.nrooks_many),
     Method("hammersley", "Hammersley", "(i/N, g_2(i), g_3(i), ...): fixed N, excellent discrepancy",
@@ -112,7 +122,7 @@ METHODS: dict[str, Method] = {m.name: m for m in [
     Method("halton", "Halton", "(g_2(i), g_3(i), g_5(i), ...) radical inverses in the first primes",
            _p.halton, params=(_SCRAMBLE,), deterministic=True, progressive=True, family="low-discrepancy"),
     Method("lp", "Larcher-Pillichshammer", "(i/N, LP(i)): base-2 radical inverse with XOR of digits",
-           _p.lp, deterministic=True, max_dim=2, family="low-discrepancy"),
+           _p.lp, deterministic=True, min_dim=2, max_dim=2, family="low-discrepancy", in_default_study=False),
     Method("poisson", "Poisson disk", "Dart throwing with a minimum distance (2-D: maximal fill)",
            _pd.poisson_disk,
            params=(Param("radius", float, None, 1e-6, math.sqrt(10.0), "minimum distance (default from n)",
@@ -138,7 +148,7 @@ def method(name: str) -> Method:
     return METHODS[name]
 
 
-def allowed_n_text(m: Method, dim: int, near: int) -> str:
+def allowed_n_text(dim: int, near: int) -> str:
     k = max(1, round(near ** (1.0 / dim)))
     examples = sorted({max(1, c) ** dim for c in (k - 1, k, k + 1)})
     return f"n = K^{dim} (e.g. {', '.join(map(str, examples))})"
@@ -153,7 +163,7 @@ def check_n(m: Method, n, dim: int) -> int | None:
         raise ValueError(f"n: must be an integer in [1, {MAX_POINTS}], got {n!r}")
     n = int(n)
     if m.n_rule == "power" and _p.grid_side(n, dim) is None:
-        raise ValueError(f"n: {m.name} in {dim}-D needs {allowed_n_text(m, dim, n)}, got {n}")
+        raise ValueError(f"n: {m.name} in {dim}-D needs {allowed_n_text(dim, n)}, got {n}")
     return n
 
 
@@ -167,10 +177,8 @@ def check_params(m: Method, params: dict) -> dict:
 
 
 def check_dim(m: Method, dim) -> int:
-    if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)) or not 1 <= dim <= m.max_dim:
-        raise ValueError(f"dim: {m.name} allows an integer in [1, {m.max_dim}], got {dim!r}")
-    if m.name == "lp" and dim != 2:
-        raise ValueError(f"dim: lp is a 2-D point set, allowed [2, 2], got {dim}")
+    if isinstance(dim, bool) or not isinstance(dim, (int, np.integer)) or not m.min_dim <= dim <= m.max_dim:
+        raise ValueError(f"dim: {m.name} allows an integer in [{m.min_dim}, {m.max_dim}], got {dim!r}")
     return int(dim)
 
 

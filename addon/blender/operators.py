@@ -1,0 +1,202 @@
+"""The add-on's operators (F3 finds each by its description); long work runs on the one job runner (jobs.py)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import bpy
+
+from ..core.registry import generate
+from .jobs import JobOperator
+from .properties import method_params, output_dir, preset_items, scene_items, settings
+
+
+class SAMPLING_OT_add_pattern(bpy.types.Operator):
+    """Add the chosen sampling pattern as a point-cloud object"""
+
+    bl_idname = "sampling.add_pattern"
+    bl_label = "Add Sampling Pattern"
+    bl_options = {"REGISTER", "UNDO"}
+
+    def execute(self, context):
+        from .pointcloud import pattern_object
+
+        s = settings(context)
+        try:
+            pts = generate(s.method, s.count, dim=s.dim, seed=s.seed, **method_params(s))
+        except ValueError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        pattern_object(pts, f"{s.method} {s.count}", scene=context.scene)
+        return {"FINISHED"}
+
+
+class SAMPLING_OT_add_alias_scene(bpy.types.Operator):
+    """Build one of the lecture's alias scenes from its scene file"""
+
+    bl_idname = "sampling.add_alias_scene"
+    bl_label = "Add Alias Scene"
+
+    scene_name: bpy.props.EnumProperty(name="Scene", items=scene_items)
+
+    def execute(self, context):
+        from .scene_builder import build_scene
+
+        try:
+            scene = build_scene(self.scene_name)
+        except ValueError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        if context.window is not None:
+            context.window.scene = scene
+        return {"FINISHED"}
+
+
+class SAMPLING_OT_render(JobOperator, bpy.types.Operator):
+    """Render the active scene with the chosen pattern, pass by pass (Esc cancels)"""
+
+    bl_idname = "sampling.render"
+    bl_label = "Render with Pattern"
+
+    def make_job(self, context):
+        from ..core.render_job import RenderSpec
+        from .evaluator import CyclesEvaluator, effective_resolution
+
+        s = settings(context)
+        scene = context.scene
+        width, height = effective_resolution(scene)
+        params = {k: v for k, v in method_params(s).items() if v is not None}
+        spec = RenderSpec(scene=scene.name, method=s.method, spp=s.spp, mode=s.mode, filter=s.filter,
+                          radius=s.filter_radius or None, seed=s.seed, width=width, height=height,
+                          frame=scene.frame_current, params=params).validate()
+        self._evaluator = CyclesEvaluator(scene)  # raises ValueError without a camera
+        self._out = output_dir(s) / f"render_{s.method}_{s.spp}"
+        return self._job_with_evaluator(spec)
+
+    def _job_with_evaluator(self, spec):
+        from ..core.render_job import run_render
+
+        self._out.mkdir(parents=True, exist_ok=True)
+        with self._evaluator as ev:
+            yield from run_render(spec, ev, checkpoint=self._out / "checkpoint.npz", resume=True)
+
+    def finish(self, context, state):
+        from ..core.exr_io import write_exr, write_png
+
+        write_exr(self._out / "image.exr", state["image"])
+        write_png(self._out / "image.png", state["image"])
+        (self._out / "checkpoint.npz").unlink(missing_ok=True)
+        image = bpy.data.images.load(str(self._out / "image.png"), check_existing=False)
+        image.name = "Sampling Lab Result"
+        self.report({"INFO"}, f"Sampling Lab: {state['stats']['samples']} samples -> {self._out}")
+
+
+class SAMPLING_OT_render_comparison(JobOperator, bpy.types.Operator):
+    """Render the chosen alias scene with several methods and sample counts into a results folder"""
+
+    bl_idname = "sampling.render_comparison"
+    bl_label = "Render Comparison"
+
+    def make_job(self, context):
+        from ..core.comparison import check_plan
+        from ..core.scene_spec import load_scene
+
+        s = settings(context)
+        methods = [m.strip() for m in s.compare_methods.split(",") if m.strip()]
+        try:
+            spps = [int(v) for v in s.compare_spp.split(",") if v.strip()]
+        except ValueError:
+            raise ValueError(f"spp list: expected comma-separated integers, got {s.compare_spp!r}") from None
+        check_plan(methods, spps)
+        spec = load_scene(s.scene_name)
+        return self._run(spec, methods, spps, output_dir(s) / f"compare_{spec.name}", s)
+
+    def _run(self, spec, methods, spps, out, s):
+        from ..core.comparison import run_comparison, write_reference
+        from .evaluator import CyclesEvaluator
+        from .reference import native_reference
+        from .scene_builder import build_scene
+
+        scene = build_scene(spec)
+        with CyclesEvaluator(scene) as ev:
+            reference, how = native_reference(ev, spec.name + repr(spec.resolution), 1024)
+            write_reference(out, reference, how)
+            total = len(methods) * len(spps)
+            for i, record in enumerate(run_comparison(spec.name, methods, spps, out, ev, reference, mode=s.mode,
+                                                      filter_name=s.filter, seed=s.seed, width=spec.width,
+                                                      height=spec.height)):
+                yield {"pass": i + 1, "passes": total, "label": f"{record['spec']['method']} {record['spec']['spp']}"}
+        self._out = out
+
+    def finish(self, context, state):
+        settings(context).output_dir = str(self._out.parent)
+        self.report({"INFO"}, f"Sampling Lab: results in {self._out}")
+
+
+class SAMPLING_OT_build_board(bpy.types.Operator):
+    """Build the comparison board scene from a results folder"""
+
+    bl_idname = "sampling.build_board"
+    bl_label = "Build Board"
+
+    directory: bpy.props.StringProperty(name="Results Folder", subtype="DIR_PATH")
+
+    def execute(self, context):
+        from .board import build_board
+
+        folder = Path(bpy.path.abspath(self.directory or str(output_dir(settings(context)))))
+        try:
+            scene, placements, _ = build_board(folder)
+        except ValueError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        scene["sampling_lab_results"] = str(folder)
+        if context.window is not None:
+            context.window.scene = scene
+        self.report({"INFO"}, f"Sampling Lab: board with {len(placements)} tiles")
+        return {"FINISHED"}
+
+
+class SAMPLING_OT_export_board(bpy.types.Operator):
+    """Render the active board scene to board.png (pixel-exact tiles) and save board.blend"""
+
+    bl_idname = "sampling.export_board"
+    bl_label = "Export Board"
+
+    def execute(self, context):
+        from .board import export_board
+
+        scene = context.scene
+        if "sampling_lab_board" not in scene:
+            self.report({"ERROR"}, "board: the active scene is not a Sampling Lab board; build one first")
+            return {"CANCELLED"}
+        folder = Path(scene.get("sampling_lab_results", str(output_dir(settings(context)))))
+        path = export_board(scene, folder / "board.png", folder / "board.blend")
+        self.report({"INFO"}, f"Sampling Lab: wrote {path}")
+        return {"FINISHED"}
+
+
+class SAMPLING_OT_classroom(bpy.types.Operator):
+    """Run a classroom preset: one figure of the lecture, written as a PNG"""
+
+    bl_idname = "sampling.classroom"
+    bl_label = "Classroom Preset"
+
+    preset: bpy.props.EnumProperty(name="Preset", items=preset_items)
+
+    def execute(self, context):
+        from .classroom import run_preset
+
+        try:
+            path = run_preset(self.preset, output_dir(settings(context)) / "classroom")
+        except ValueError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+        image = bpy.data.images.load(str(path), check_existing=False)
+        image.name = f"Sampling Lab {self.preset}"
+        self.report({"INFO"}, f"Sampling Lab: wrote {path}")
+        return {"FINISHED"}
+
+
+classes = (SAMPLING_OT_add_pattern, SAMPLING_OT_add_alias_scene, SAMPLING_OT_render, SAMPLING_OT_render_comparison,
+           SAMPLING_OT_build_board, SAMPLING_OT_export_board, SAMPLING_OT_classroom)

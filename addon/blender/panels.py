@@ -1,0 +1,118 @@
+"""The add-on's panels and its Add-menu entry: the sidebar tab "Sampling" and Properties > Render.
+
+The pattern panel draws the chosen method's parameters from the registry (properties.ui_params), so a
+new method needs no drawing code.
+"""
+
+from __future__ import annotations
+
+import bpy
+
+from ..core.registry import METHODS
+from . import operators as ops
+from .properties import param_group, ui_params, use_name
+
+
+class SidebarPanel:
+    """What every sidebar panel shares: the 3D view's N panel, tab Sampling."""
+
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Sampling"
+
+
+def draw_method_params(layout, s) -> None:
+    """The chosen method's parameters; an optional one has a toggle (off: the method derives it)."""
+    group = param_group(s)
+    if group is None:  # registered after the add-on: shown once it is enabled again
+        return
+    for p in ui_params(METHODS[s.method]):
+        if p.optional:
+            row = layout.row(align=True)
+            row.prop(group, use_name(p), text="")
+            value = row.row(align=True)
+            value.active = getattr(group, use_name(p))
+            value.prop(group, p.name)
+        else:
+            layout.prop(group, p.name)
+
+
+def draw_pattern(layout, s) -> None:
+    col = layout.column()
+    col.prop(s, "method")
+    col.prop(s, "count")
+    col.prop(s, "dim")
+    col.prop(s, "seed")
+    draw_method_params(col, s)
+    col.operator(ops.SAMPLING_OT_add_pattern.bl_idname, icon="POINTCLOUD_DATA")
+
+
+def draw_render(layout, s) -> None:
+    col = layout.column()
+    col.prop(s, "spp")
+    col.prop(s, "mode")
+    col.prop(s, "filter")
+    col.prop(s, "filter_radius")
+    col.prop(s, "output_dir")
+    col.operator(ops.SAMPLING_OT_render.bl_idname, icon="RENDER_STILL")
+
+
+class VIEW3D_PT_sampling_pattern(SidebarPanel, bpy.types.Panel):
+    bl_label = "Pattern"
+
+    def draw(self, context):
+        draw_pattern(self.layout, context.scene.sampling_lab)
+
+
+class VIEW3D_PT_sampling_render(SidebarPanel, bpy.types.Panel):
+    bl_label = "Render"
+
+    def draw(self, context):
+        draw_render(self.layout, context.scene.sampling_lab)
+
+
+class VIEW3D_PT_sampling_compare(SidebarPanel, bpy.types.Panel):
+    bl_label = "Scenes and Boards"
+
+    def draw(self, context):
+        s = context.scene.sampling_lab
+        col = self.layout.column()
+        col.operator_menu_enum(ops.SAMPLING_OT_add_alias_scene.bl_idname, "scene_name")
+        col.prop(s, "scene_name")
+        col.prop(s, "compare_methods")
+        col.prop(s, "compare_spp")
+        col.operator(ops.SAMPLING_OT_render_comparison.bl_idname)
+        col.operator(ops.SAMPLING_OT_build_board.bl_idname)
+        col.operator(ops.SAMPLING_OT_export_board.bl_idname)
+
+
+class VIEW3D_PT_sampling_classroom(SidebarPanel, bpy.types.Panel):
+    bl_label = "Classroom"
+
+    def draw(self, context):
+        from .classroom import PRESETS
+
+        col = self.layout.column(align=True)
+        for preset in PRESETS.values():
+            col.operator(ops.SAMPLING_OT_classroom.bl_idname, text=preset.title).preset = preset.name
+
+
+class RENDER_PT_sampling_render(bpy.types.Panel):
+    bl_space_type = "PROPERTIES"
+    bl_region_type = "WINDOW"
+    bl_context = "render"
+    bl_label = "Sampling Lab"
+
+    def draw(self, context):
+        s = context.scene.sampling_lab
+        self.layout.prop(s, "method")
+        draw_render(self.layout, s)
+
+
+def add_menu(self, context):
+    """View3D > Add: Add Sampling Pattern."""
+    self.layout.operator(ops.SAMPLING_OT_add_pattern.bl_idname, icon="POINTCLOUD_DATA")
+
+
+classes = (VIEW3D_PT_sampling_pattern, VIEW3D_PT_sampling_render, VIEW3D_PT_sampling_compare,
+           VIEW3D_PT_sampling_classroom, RENDER_PT_sampling_render)
