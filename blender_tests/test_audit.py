@@ -1,0 +1,390 @@
+"""An independent audit of every registered method against slow references written here, from the
+published definitions, not from our fast code.
+
+Each test states one defining property and checks it on parameters drawn by hypothesis (radius,
+n, dim, seed, toroidal), with a bounded and derandomized number of examples so that the file
+runs in well under a minute and every run sees the same cases:
+
+- strata: regular, jitter, semijitter (one point per cell, inside the centred sub-box), N-rooks;
+- (0,m,2)-nets in base 2: Hammersley (also scrambled), Larcher-Pillichshammer, scrambled Sobol';
+- radical inverses: Halton and Hammersley against a `fractions.Fraction` radical inverse;
+- Poisson disk: minimum distance >= r in the pattern's own metric, maximality with dense probes,
+  and a seed-averaged periodogram without spikes, with plain dart throwing as the reference;
+- best candidate: the point Mitchell's naive search picks from the same candidate stream;
+- random: uniform and independent (seed-averaged periodogram flat);
+- the filter support: one rule for weight and splat, samples exactly on pixel corners and edges.
+"""
+
+from __future__ import annotations
+
+import math
+from fractions import Fraction
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from addon.core.accumulator import Accumulator
+from addon.core.filters import FILTERS, weight_1d
+from addon.core.radical_inverse import radical_inverse
+from addon.core.registry import METHODS, generate
+from addon.core.unit_interval import ONE_MINUS_EPSILON, PRIMES
+
+AUDIT = settings(max_examples=12, deadline=None, derandomize=True, database=None,
+                 suppress_health_check=[HealthCheck.too_slow])
+seeds = st.integers(0, 2**32 - 1)
+
+
+# ---------------------------------------------------------------- slow references (definitions)
+
+def fraction_radical_inverse(i: int, base: int) -> Fraction:
+    """g_b(i) = sum_k d_k b^(-k-1) for i = sum_k d_k b^k, exactly."""
+    value, scale = Fraction(0), Fraction(1, base)
+    while i:
+        i, d = divmod(i, base)
+        value += d * scale
+        scale /= base
+    return value
+
+
+def pairwise_min_distance(x: np.ndarray, toroidal: bool) -> float:
+    """Minimum distance over all pairs, by brute force, in the torus or plane metric."""
+    best = math.inf
+    for i in range(len(x) - 1):
+        d = np.abs(x[i + 1:] - x[i])
+        if toroidal:
+            d = np.minimum(d, 1.0 - d)
+        best = min(best, float(np.sqrt((d * d).sum(axis=1)).min()))
+    return best
+
+
+def nearest_distance(probes: np.ndarray, x: np.ndarray, toroidal: bool) -> np.ndarray:
+    """Distance of every probe to its nearest point, brute force in blocks."""
+    out = np.empty(len(probes))
+    for s in range(0, len(probes), 4096):
+        d = np.abs(probes[s:s + 4096, None, :] - x[None, :, :])
+        if toroidal:
+            d = np.minimum(d, 1.0 - d)
+        out[s:s + 4096] = np.sqrt((d * d).sum(axis=2)).min(axis=1)
+    return out
+
+
+def dense_probes(dim: int, count: int, seed: int) -> np.ndarray:
+    """Random probes plus a regular grid (corners and edges of the domain included)."""
+    side = max(2, int(round(count ** (1.0 / dim) / 2)))
+    axes = np.linspace(0.0, ONE_MINUS_EPSILON, side)
+    grid = np.stack(np.meshgrid(*[axes] * dim, indexing="ij"), axis=-1).reshape(-1, dim)
+    return np.concatenate([np.random.default_rng(seed).random((count, dim)), grid])
+
+
+def dart_throwing(n: int | None, radius: float, seed: int, toroidal: bool = True, misses: int = 4000) -> np.ndarray:
+    """Plain dart throwing (Cook 1986): uniform darts in sequence, each kept if it lies >= r from
+    every kept one; stops at n points or after `misses` consecutive rejected darts. Darts are drawn
+    in batches only to check them against the kept points at once; the order is sequential."""
+    rng = np.random.default_rng(seed)
+    pts = np.zeros((0, 2))
+    failures = 0
+    while (n is None or len(pts) < n) and failures < misses:
+        batch = rng.random((256, 2))
+        for dart in batch:
+            d = np.abs(pts - dart)
+            if toroidal:
+                d = np.minimum(d, 1.0 - d)
+            if len(pts) and ((d * d).sum(axis=1) < radius * radius).any():
+                failures += 1
+                if failures >= misses:
+                    break
+                continue
+            pts = np.concatenate([pts, dart[None]])
+            failures = 0
+            if n is not None and len(pts) == n:
+                break
+    return pts
+
+
+def periodogram(points: np.ndarray, k_max: int) -> np.ndarray:
+    """P(k) = |sum_j exp(-2 pi i k.x_j)|^2 / N on the integer grid |k_x|, |k_y| <= k_max."""
+    k = np.arange(-k_max, k_max + 1)
+    ex = np.exp(-2j * np.pi * np.outer(k, points[:, 0]))
+    ey = np.exp(-2j * np.pi * np.outer(k, points[:, 1]))
+    return np.abs(ey @ ex.T) ** 2 / len(points)
+
+
+def spike_ratio(patterns: list[np.ndarray], k_max: int, k_from: int = 2) -> float:
+    """Largest seed-averaged P(k) over the mean of its ring (|k| rounded), rings k_from..k_max."""
+    mean = np.mean([periodogram(p, k_max) for p in patterns], axis=0)
+    k = np.arange(-k_max, k_max + 1)
+    ring = np.rint(np.hypot(*np.meshgrid(k, k))).astype(int)
+    worst = 0.0
+    for r in range(k_from, k_max + 1):
+        values = mean[ring == r]
+        worst = max(worst, float(values.max() / values.mean()))
+    return worst
+
+
+def hexagonal_distance(n: int) -> float:
+    return math.sqrt(2.0 / (math.sqrt(3.0) * n))
+
+
+def min_distance_of(points: np.ndarray, toroidal: bool) -> float:
+    from scipy.spatial import cKDTree
+
+    d, _ = cKDTree(points, boxsize=1.0 if toroidal else None).query(points, k=2)
+    return float(d[:, 1].min())
+
+
+# ---------------------------------------------------------------- every method is audited
+
+AUDITED = {"regular", "random", "jitter", "semijitter", "nrooks", "hammersley", "halton", "lp", "poisson",
+           "best_candidate", "sobol"}
+
+
+def test_every_registered_method_has_an_audit():
+    assert set(METHODS) <= AUDITED, f"no audit for {sorted(set(METHODS) - AUDITED)}"
+
+
+# ---------------------------------------------------------------- strata
+
+@AUDIT
+@given(k=st.integers(1, 9), dim=st.integers(1, 3), seed=seeds)
+def test_regular_jitter_one_point_per_stratum(k, dim, seed):
+    n = k**dim
+    reg = generate("regular", n, dim=dim, seed=seed)
+    centres = sorted(tuple(Fraction(2 * c + 1, 2 * k) for c in cell) for cell in np.ndindex(*(k,) * dim))
+    assert sorted(tuple(Fraction(v).limit_denominator(10**6) for v in p) for p in reg) == centres
+    jit = generate("jitter", n, dim=dim, seed=seed)
+    cells = {tuple(math.floor(v * k) for v in p) for p in jit}
+    assert cells == set(np.ndindex(*(k,) * dim))
+
+
+@AUDIT
+@given(k=st.integers(1, 9), dim=st.integers(1, 3), amplitude=st.floats(0.0, 1.0), seed=seeds)
+def test_semijitter_inside_the_centred_sub_box_of_its_stratum(k, dim, amplitude, seed):
+    pts = generate("semijitter", k**dim, dim=dim, seed=seed, amplitude=amplitude)
+    seen = set()
+    for p in pts:
+        cell = tuple(math.floor(v * k) for v in p)
+        seen.add(cell)
+        for v, c in zip(p, cell):
+            local = v * k - c  # position inside the stratum, [0, 1)
+            assert abs(local - 0.5) <= amplitude / 2 + 1e-9
+    assert len(seen) == k**dim
+
+
+@AUDIT
+@given(n=st.integers(1, 300), dim=st.integers(1, 6), seed=seeds)
+def test_nrooks_one_point_in_every_row_of_every_axis(n, dim, seed):
+    pts = generate("nrooks", n, dim=dim, seed=seed)
+    for axis in range(dim):
+        assert sorted(math.floor(v * n) for v in pts[:, axis]) == list(range(n))
+
+
+# ---------------------------------------------------------------- (0,m,2)-nets and radical inverses
+
+def is_base2_net(points: np.ndarray, m: int) -> bool:
+    """(0,m,2)-net in base 2: every elementary interval [a/2^j, (a+1)/2^j) x [b/2^(m-j), ...)
+    of area 2^-m holds exactly one of the 2^m points."""
+    for j in range(m + 1):
+        boxes = {(math.floor(Fraction(x) * 2**j), math.floor(Fraction(y) * 2 ** (m - j))) for x, y in points}
+        if len(boxes) != 2**m:
+            return False
+    return True
+
+
+@AUDIT
+@given(m=st.integers(0, 9), seed=seeds)
+def test_hammersley_lp_sobol_are_0m2_nets_in_base_2(m, seed):
+    n = 2**m
+    assert is_base2_net(generate("hammersley", n), m)
+    assert is_base2_net(generate("hammersley", n, scramble=True, seed=seed), m)
+    assert is_base2_net(generate("lp", n), m)
+    assert is_base2_net(generate("sobol", n, seed=seed), m)
+
+
+@AUDIT
+@given(n=st.integers(1, 400), dim=st.integers(1, 10))
+def test_halton_and_hammersley_are_fraction_radical_inverses(n, dim):
+    hal = generate("halton", n, dim=dim)
+    ham = generate("hammersley", n, dim=dim)
+    for i in range(0, n, max(1, n // 40)):
+        assert list(hal[i]) == [float(fraction_radical_inverse(i, b)) for b in PRIMES[:dim]]
+        want = [float(Fraction(i, n))] + [float(fraction_radical_inverse(i, b)) for b in PRIMES[:dim - 1]]
+        assert list(ham[i]) == want
+
+
+@AUDIT
+@given(i=st.integers(0, 2**63 - 1), base=st.sampled_from(PRIMES[:10]))
+def test_raw_radical_inverse_is_correctly_rounded_and_may_round_to_one(i, base):
+    """The raw function returns the correctly rounded float64 of the exact value, which can be
+    1.0 when the exact value lies within half an ulp of 1; generate() clamps below 1."""
+    assert radical_inverse(base, np.array([i], dtype=np.uint64))[0] == float(fraction_radical_inverse(i, base))
+
+
+def test_raw_radical_inverse_rounds_to_one_and_generate_stays_below():
+    i = 2**54 - 1  # exact value 1 - 2^-54: half an ulp below 1, rounds (to even) to 1.0
+    assert float(fraction_radical_inverse(i, 2)) == 1.0
+    assert radical_inverse(2, np.array([i], dtype=np.uint64))[0] == 1.0
+    assert generate("halton", 64, dim=10).max() <= ONE_MINUS_EPSILON
+
+
+# ---------------------------------------------------------------- random
+
+def test_random_is_uniform_and_flat_in_spectrum():
+    from scipy.stats import kstest
+
+    pts = [generate("random", 256, seed=s) for s in range(24)]
+    assert kstest(np.concatenate(pts).ravel(), "uniform").pvalue > 1e-3
+    assert spike_ratio(pts, 12) < 3.0
+
+
+# ---------------------------------------------------------------- Poisson disk
+
+@AUDIT
+@given(radius=st.floats(0.03, 0.6), toroidal=st.booleans(), seed=seeds)
+def test_poisson_fill_2d_min_distance_and_maximal(radius, toroidal, seed):
+    pts = generate("poisson", None, radius=radius, toroidal=toroidal, seed=seed)
+    assert pairwise_min_distance(pts, toroidal) >= radius if len(pts) > 1 else True
+    probes = dense_probes(2, 40_000, seed)
+    assert nearest_distance(probes, pts, toroidal).max() < radius  # nothing more fits: maximal
+
+
+@AUDIT
+@given(n=st.integers(1, 64), toroidal=st.booleans(), seed=seeds)
+def test_poisson_n_points_at_the_derived_radius(n, toroidal, seed):
+    pts = generate("poisson", n, toroidal=toroidal, seed=seed)
+    assert pts.shape == (n, 2)
+    radius = 0.7 * hexagonal_distance(n)  # the documented default: rho = 0.7
+    if n > 1:
+        assert pairwise_min_distance(pts, toroidal) >= radius
+
+
+def test_poisson_issue_examples():
+    pts = generate("poisson", None, radius=0.4, toroidal=True, seed=1)
+    assert pairwise_min_distance(pts, True) >= 0.4
+    pts = generate("poisson", 3, seed=0)
+    assert pairwise_min_distance(pts, True) >= 0.7 * hexagonal_distance(3)
+
+
+@AUDIT
+@given(dim=st.sampled_from([1, 3]), radius=st.floats(0.15, 0.5), toroidal=st.booleans(), seed=seeds)
+def test_poisson_fill_1d_3d_min_distance_and_maximal(dim, radius, toroidal, seed):
+    pts = generate("poisson", None, dim=dim, radius=radius, toroidal=toroidal, seed=seed)
+    if len(pts) > 1:
+        assert pairwise_min_distance(pts, toroidal) >= radius
+    assert nearest_distance(dense_probes(dim, 30_000, seed), pts, toroidal).max() < radius
+
+
+@AUDIT
+@given(dim=st.integers(4, 10), n=st.integers(2, 40), toroidal=st.booleans(), seed=seeds)
+def test_poisson_high_dimensions_min_distance(dim, n, toroidal, seed):
+    pts = generate("poisson", n, dim=dim, toroidal=toroidal, seed=seed)
+    assert pts.shape == (n, dim)
+    from addon.core.poisson import default_radius  # the radius the registry documents for d-D
+
+    assert pairwise_min_distance(pts, toroidal) >= default_radius(n, dim)
+
+
+def test_poisson_fill_has_no_lattice_spike_like_dart_throwing():
+    """Seed-averaged periodogram of the maximal fill: no ring holds a value far above its mean;
+    plain dart throwing at the same radius is the yardstick."""
+    radius, k_max, count = 0.03, 20, 8
+    ours = [generate("poisson", None, radius=radius, seed=s) for s in range(count)]
+    ref = [dart_throwing(None, radius, 1000 + s) for s in range(count)]
+    ours_ratio, ref_ratio = spike_ratio(ours, k_max), spike_ratio(ref, k_max)
+    assert ours_ratio < max(3.5, 1.5 * ref_ratio), (ours_ratio, ref_ratio)
+
+
+def test_poisson_n_point_pixel_patterns_have_no_lattice_spike():
+    """16 points, as one pixel gets at 16 spp: averaged over seeds, the spectrum has no spike
+    (a prefix of a phase-ordered fill is a semi-jittered 3x3 lattice, with a peak at |k| = 3)."""
+    n, k_max, count = 16, 8, 300
+    ours = [generate("poisson", n, seed=s) for s in range(count)]
+    ref = [dart_throwing(n, 0.7 * hexagonal_distance(n), 5000 + s) for s in range(count)]
+    ours_ratio, ref_ratio = spike_ratio(ours, k_max), spike_ratio(ref, k_max)
+    assert ours_ratio < max(2.0, 1.3 * ref_ratio), (ours_ratio, ref_ratio)
+
+
+# ---------------------------------------------------------------- best candidate
+
+def mitchell_naive(n: int, seed: int, quality: int, toroidal: bool) -> np.ndarray:
+    """Mitchell 1991: sample k+1 is, of k*q uniform candidates, the one farthest from its nearest
+    predecessor (first on ties). Stream: the first sample, then k*q candidates per step."""
+    rng = np.random.default_rng(seed)
+    pts = [rng.random(2)]
+    for k in range(1, n):
+        cand = rng.random((k * quality, 2))
+        d = np.abs(cand[:, None, :] - np.array(pts)[None, :, :])
+        if toroidal:
+            d = np.minimum(d, 1.0 - d)
+        nearest = (d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]).min(axis=1)
+        pts.append(cand[int(np.argmax(nearest))])
+    return np.array(pts)
+
+
+@settings(AUDIT, max_examples=8)
+@given(n=st.integers(1, 160), quality=st.integers(1, 12), toroidal=st.booleans(), seed=seeds)
+def test_best_candidate_is_mitchell_naive_search(n, quality, toroidal, seed):
+    got = generate("best_candidate", n, seed=seed, quality=quality, toroidal=toroidal)
+    assert np.array_equal(got, mitchell_naive(n, seed, quality, toroidal))
+
+
+def test_best_candidate_cached_range_is_mitchell_naive_search():
+    got = generate("best_candidate", 300, seed=0)  # served from a table (shipped or cached)
+    assert np.array_equal(got, mitchell_naive(300, 0, 10, True))
+
+
+def test_best_candidate_spectrum_has_no_spike():
+    pts = [generate("best_candidate", 200, seed=s) for s in range(12)]
+    assert spike_ratio(pts, 12) < 3.5
+
+
+# ---------------------------------------------------------------- jitter spectrum (no spike at integer k)
+
+def test_jitter_spectrum_has_no_spike():
+    pts = [generate("jitter", 256, seed=s) for s in range(24)]
+    assert spike_ratio(pts, 12) < 3.0
+
+
+# ---------------------------------------------------------------- filter support convention
+
+def support_weight(name: str, radius: float, x: np.ndarray) -> np.ndarray:
+    """The documented convention: the support is half-open, -r <= x < r (like the pixel [0, 1))."""
+    inside = (x >= -radius) & (x < radius)
+    return np.where(inside, weight_1d(name, radius, x), 0.0)
+
+
+@pytest.mark.parametrize("name", list(FILTERS))
+@pytest.mark.parametrize("radius", [0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0])
+def test_splat_and_weight_agree_on_pixel_corners_and_edges(name, radius):
+    """Samples exactly on pixel corners, edges and quarter points reach exactly the pixels whose
+    centre lies within the half-open support; weight() and the splat use one rule."""
+    if name == "box" and radius < 0.5:
+        return
+    h = w = 9
+    grid = np.array([0.0, 0.25, 0.5, 0.75])
+    for ox in grid:
+        for oy in grid:
+            acc = Accumulator(h, w, 1, name, radius)
+            offsets = np.empty((h, w, 2))
+            offsets[..., 0], offsets[..., 1] = ox, oy
+            values = np.zeros((h, w, 1))
+            values[4, 4, 0] = 1.0  # only the centre pixel's sample carries a value
+            acc.add_pass(offsets, values)
+            # Slow reference: the centre sample at (4 + ox, 4 + oy) seen from every pixel centre.
+            cx = np.arange(w) + 0.5
+            wx = support_weight(name, radius, (4 + ox) - cx)
+            wy = support_weight(name, radius, (4 + oy) - cx)
+            expect = np.outer(wy, wx)
+            got = acc.sum[..., 0]
+            assert np.array_equal(got != 0, expect != 0), (ox, oy, np.abs(got - expect).max())
+            assert np.allclose(got, expect, rtol=1e-12, atol=1e-15), (ox, oy)
+            # Scattered samples (add_points) follow the same rule.
+            acc2 = Accumulator(h, w, 1, name, radius)
+            acc2.add_points(np.array([4]), np.array([4]), np.array([[ox, oy]]), np.array([[1.0]]))
+            assert np.array_equal(acc2.sum[..., 0] != 0, expect != 0), (ox, oy)
+            assert np.allclose(acc2.sum[..., 0], expect, rtol=1e-12, atol=1e-15)
+    edge = weight_1d(name, radius, np.array([-radius, radius]))
+    assert edge[1] == 0.0  # x = +r is outside the support
+    if name == "box":
+        assert edge[0] > 0.0  # x = -r is inside
