@@ -78,16 +78,18 @@ def test_modal_step_function_and_progress_text(installed_addon):
     import importlib
 
     jobs = importlib.import_module("bl_ext.user_default.sampling_lab.blender.jobs")
+    Progress = importlib.import_module("bl_ext.user_default.sampling_lab.core.contracts").Progress
 
     def job():
         for k in range(1, 4):
-            yield {"pass": k, "passes": 3, "eta_s": 3 - k}
+            yield Progress(k, 3, eta_s=3 - k)
 
-    gen, state, steps = job(), {}, 0
-    while jobs.step(gen, state):
-        steps += 1
-    assert steps == 3 and state["pass"] == 3
-    assert jobs.format_progress({"pass": 2, "passes": 8, "eta_s": 4.0}) == "Sampling Lab: pass 2/8, ETA 4 s"
+    gen, steps, state = job(), 0, None
+    while (item := jobs.step(gen)) is not None:
+        steps, state = steps + 1, item
+    assert steps == 3 and state.passes_done == 3
+    assert jobs.format_progress(Progress(2, 8, eta_s=4.0)) == "Sampling Lab: pass 2/8, ETA 4 s"
+    assert jobs.format_progress(Progress(1, 4, label="jitter 16")) == "Sampling Lab: jitter 16 - pass 1/4"
 
 
 def test_settings_live_in_the_blend(ui):

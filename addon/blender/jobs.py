@@ -4,28 +4,27 @@ modal operators and timers never run)."""
 
 from __future__ import annotations
 
+from typing import Iterator
+
 import bpy
 
-
-def format_progress(state: dict) -> str:
-    eta = state.get("eta_s")
-    text = f"Sampling Lab: pass {state.get('pass', 0)}/{state.get('passes', '?')}"
-    if state.get("label"):
-        text = f"Sampling Lab: {state['label']} - pass {state.get('pass', 0)}/{state.get('passes', '?')}"
-    return text + (f", ETA {eta:.0f} s" if eta is not None else "")
+from ..core.contracts import Progress
 
 
-def step(job, state: dict) -> bool:
-    """Advance the job by one item; store its progress in state; False once it is finished."""
-    try:
-        state.update(next(job))
-        return True
-    except StopIteration:
-        return False
+def format_progress(state: Progress) -> str:
+    passes = f"pass {state.passes_done}/{state.passes or '?'}"
+    text = f"Sampling Lab: {state.label} - {passes}" if state.label else f"Sampling Lab: {passes}"
+    return text + (f", ETA {state.eta_s:.0f} s" if state.eta_s is not None else "")
+
+
+def step(job: Iterator[Progress]) -> Progress | None:
+    """Advance the job by one item: its progress (a RenderResult at the end), or None once it is finished."""
+    return next(job, None)
 
 
 class JobOperator:
-    """Mixin for operators whose work is make_job(context) -> generator of progress dicts."""
+    """Mixin for operators whose work is make_job(context) -> generator of Progress (the last item may be a
+    RenderResult)."""
 
     _timer = None
     _job = None
@@ -33,7 +32,7 @@ class JobOperator:
     def make_job(self, context):  # pragma: no cover - overridden
         raise NotImplementedError
 
-    def finish(self, context, state: dict) -> None:
+    def finish(self, context, state: Progress) -> None:
         """Called once with the last progress state when the job completes."""
 
     def _start(self, context):
@@ -42,16 +41,17 @@ class JobOperator:
         except (ValueError, FileNotFoundError, RuntimeError) as exc:
             self.report({"ERROR"}, str(exc))
             return False
-        self._state = {}
+        self._state = Progress(0, 0)
         return True
 
     def _advance(self, context) -> str:
         try:
-            running = step(self._job, self._state)
+            item = step(self._job)
         except (ValueError, FileNotFoundError, RuntimeError) as exc:
             self.report({"ERROR"}, str(exc))
             return "CANCELLED"
-        if running:
+        if item is not None:
+            self._state = item
             return "RUNNING"
         self.finish(context, self._state)
         return "FINISHED"
@@ -86,8 +86,7 @@ class JobOperator:
         if event.type != "TIMER":
             return {"PASS_THROUGH"}
         outcome = self._advance(context)
-        passes = self._state.get("passes") or 1
-        wm.progress_update(int(100 * self._state.get("pass", 0) / passes))
+        wm.progress_update(int(100 * self._state.passes_done / (self._state.passes or 1)))
         context.workspace.status_text_set(format_progress(self._state))
         if outcome == "RUNNING":
             return {"RUNNING_MODAL"}

@@ -6,6 +6,7 @@ from pathlib import Path
 
 import bpy
 
+from ..core.contracts import Progress, RenderResult
 from ..core.registry import generate
 from .jobs import JobOperator
 from .properties import method_params, output_dir, preset_items, scene_items, settings
@@ -80,15 +81,15 @@ class SAMPLING_OT_render(JobOperator, bpy.types.Operator):
         with self._evaluator as ev:
             yield from run_render(spec, ev, checkpoint=self._out / "checkpoint.npz", resume=True)
 
-    def finish(self, context, state):
+    def finish(self, context, state: RenderResult):
         from ..core.exr_io import write_exr, write_png
 
-        write_exr(self._out / "image.exr", state["image"])
-        write_png(self._out / "image.png", state["image"])
+        write_exr(self._out / "image.exr", state.image)
+        write_png(self._out / "image.png", state.image)
         (self._out / "checkpoint.npz").unlink(missing_ok=True)
         image = bpy.data.images.load(str(self._out / "image.png"), check_existing=False)
         image.name = "Sampling Lab Result"
-        self.report({"INFO"}, f"Sampling Lab: {state['stats']['samples']} samples -> {self._out}")
+        self.report({"INFO"}, f"Sampling Lab: {state.stats['samples']} samples -> {self._out}")
 
 
 class SAMPLING_OT_render_comparison(JobOperator, bpy.types.Operator):
@@ -125,7 +126,7 @@ class SAMPLING_OT_render_comparison(JobOperator, bpy.types.Operator):
             for i, record in enumerate(run_comparison(spec.name, methods, spps, out, ev, reference, mode=s.mode,
                                                       filter_name=s.filter, seed=s.seed, width=spec.width,
                                                       height=spec.height)):
-                yield {"pass": i + 1, "passes": total, "label": f"{record['spec']['method']} {record['spec']['spp']}"}
+                yield Progress(i + 1, total, label=f"{record['spec']['method']} {record['spec']['spp']}")
         self._out = out
 
     def finish(self, context, state):

@@ -1,6 +1,6 @@
 """One render run as a job: positions -> evaluator -> accumulator -> image, with checkpoints.
 
-run_render(...) is a generator yielding progress dicts (pass k of K, samples/s, ETA); the UI
+run_render(...) is a generator yielding Progress (pass k of K, samples/s, ETA), then a RenderResult; the UI
 drives it from a modal timer, scripts and tests with a plain loop. A checkpoint (running
 sums, next pass, the run spec) is written atomically every few seconds; resuming from it
 gives a bit-identical image because pass positions depend only on the spec's seed.
@@ -13,16 +13,19 @@ import os
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
+from typing import Iterable, TypeVar
 
 import numpy as np
 
 from .accumulator import Accumulator
+from .contracts import Evaluator, InCameraEvaluator, Progress, RenderResult
 from .decorrelation import PixelPattern, check_mode
 from .filters import check_filter
 from .registry import check_n, check_params, check_seed, method
 
 CHECKPOINT_SECONDS = float(os.environ.get("SAMPLING_LAB_CHECKPOINT_SECONDS", "2.0"))
 MAX_SIDE = 8192
+T = TypeVar("T")
 
 
 @dataclass
@@ -83,9 +86,9 @@ def _save_checkpoint(path: Path, spec: RenderSpec, acc: Accumulator, next_pass: 
     os.replace(tmp, path)
 
 
-def run_render(spec: RenderSpec, evaluator, checkpoint: Path | None = None, resume: bool = False,
+def run_render(spec: RenderSpec, evaluator: Evaluator, checkpoint: Path | None = None, resume: bool = False,
                batch: int | None = None):
-    """Yield progress dicts; the last one has 'image' (H, W, 3 float64), 'stats' and 'timing'."""
+    """Yield Progress items; the last item is a RenderResult (image, stats, timing)."""
     spec.validate()
     timing = {"generation": 0.0, "render": 0.0, "accumulate": 0.0}
     t = time.perf_counter()
@@ -101,7 +104,7 @@ def run_render(spec: RenderSpec, evaluator, checkpoint: Path | None = None, resu
             acc.load(state)
             start = int(state["next_pass"])
             timing.update(json.loads(str(state["timing"])))
-    per_batch = batch or (evaluator.passes_per_batch() if hasattr(evaluator, "passes_per_batch") else 64)
+    per_batch = batch or evaluator.passes_per_batch()
     shared = spec.mode == "shared"
     last_save = time.perf_counter()
     began = time.perf_counter()
@@ -110,7 +113,7 @@ def run_render(spec: RenderSpec, evaluator, checkpoint: Path | None = None, resu
         frame, subframe = pass_time(spec, k)
         # Passes in one batch share a time: stop the batch where the time changes.
         count = 1 if (shared or spec.time_samples > 1) else min(per_batch, spec.spp - k)
-        in_camera = hasattr(evaluator, "render_pattern") and not shared  # Cycles computes positions itself
+        in_camera = isinstance(evaluator, InCameraEvaluator) and not shared  # Cycles computes positions itself
         t = time.perf_counter()
         needed = acc.needs_offsets or not (in_camera or shared)
         offsets = pattern.passes(k, k + count) if needed else None
@@ -133,15 +136,17 @@ def run_render(spec: RenderSpec, evaluator, checkpoint: Path | None = None, resu
             last_save = now
         rate = (k - start) * spec.width * spec.height / max(now - began, 1e-9)
         eta = (spec.spp - k) * spec.width * spec.height / max(rate, 1e-9)
-        yield {"pass": k, "passes": spec.spp, "samples_per_s": rate, "eta_s": eta}
+        yield Progress(k, spec.spp, rate, eta)
     image, stats = acc.image()
     stats["passes"] = spec.spp
-    yield {"pass": spec.spp, "passes": spec.spp, "done": True, "image": image, "stats": stats, "timing": timing}
+    yield RenderResult(image, stats, timing, spec.spp)
 
 
-def finish(job) -> dict:
+def finish(job: Iterable[T]) -> T:
     """Drive a job generator to the end (headless) and return its final record."""
-    last = None
+    last: T | None = None
     for last in job:
         pass
+    if last is None:
+        raise ValueError("job: finished without a result")
     return last

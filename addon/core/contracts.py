@@ -1,0 +1,87 @@
+"""Typed contracts between the chain's stages: what an evaluator offers, what a render job yields.
+
+Evaluator is what run_render needs of every evaluator (TwinEvaluator, CyclesEvaluator);
+InCameraEvaluator is one that also computes a PixelPattern's positions itself (Cycles'
+pattern camera), so the positions need not be sent. A job yields Progress items and ends
+with one RenderResult.
+
+Progress and RenderResult also answer r["image"], r["pass"] and r.get("done") like the
+dicts they replace, so callers not yet moved to attributes keep working.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol, runtime_checkable
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from .decorrelation import PixelPattern
+
+
+@runtime_checkable
+class Evaluator(Protocol):
+    """Sample values at in-pixel positions: (B, H, W, 2) offsets in [0, 1) -> (B, H, W, C) values."""
+
+    def passes_per_batch(self) -> int: ...
+
+    def render_passes(self, offsets: np.ndarray, frame: int | None = None, subframe: float = 0.0) -> np.ndarray: ...
+
+    def render_shared(self, offset: np.ndarray, frame: int | None = None,
+                      subframe: float = 0.0) -> np.ndarray: ...
+
+
+@runtime_checkable
+class InCameraEvaluator(Evaluator, Protocol):
+    """An evaluator that renders passes start .. stop-1 of a PixelPattern, computing the positions itself."""
+
+    def render_pattern(self, pattern: PixelPattern, start: int, stop: int, frame: int | None = None,
+                       subframe: float = 0.0) -> np.ndarray: ...
+
+
+class _ReadsLikeADict:
+    """r[key] and r.get(key) for the dict keys these records replace (a bridge for older callers)."""
+
+    _ALIASES: ClassVar[dict[str, str]] = {"pass": "passes_done"}
+
+    def __getitem__(self, key: str) -> Any:
+        try:
+            return getattr(self, self._ALIASES.get(key, key))
+        except AttributeError:
+            raise KeyError(key) from None
+
+    def get(self, key: str, default: Any = None) -> Any:
+        try:
+            return self[key]
+        except KeyError:
+            return default
+
+
+@dataclass
+class Progress(_ReadsLikeADict):
+    """One step of a job: passes_done of passes finished; rate and ETA where the job measures them."""
+
+    passes_done: int
+    passes: int
+    samples_per_s: float | None = None
+    eta_s: float | None = None
+    label: str = ""
+    done: ClassVar[bool] = False
+
+
+@dataclass
+class RenderResult(_ReadsLikeADict):
+    """The last item of a render job: the image (H, W, 3 float64 linear), the accumulator's stats
+    (samples, empty_pixels, nonfinite_samples, passes, ...) and the seconds per stage."""
+
+    image: np.ndarray
+    stats: dict[str, Any]
+    timing: dict[str, float]
+    passes: int
+    identity: dict[str, Any] | None = None
+    done: ClassVar[bool] = True
+
+    @property
+    def passes_done(self) -> int:
+        return self.passes
