@@ -19,8 +19,10 @@ from pathlib import Path
 
 import _cli
 
+from addon.core.study import default_methods
+
 DEFAULT_SCENES = "checkerboard,edge,zone_plate"
-DEFAULT_METHODS = "regular,random,jitter,nrooks,halton,hammersley,sobol,poisson,best_candidate"
+DEFAULT_METHODS = ",".join(default_methods())  # the registry's in_default_study entries
 DEFAULT_SPP = "1,4,16,64,256,1024"
 
 
@@ -67,6 +69,7 @@ def run_dask(points, sink, started, total, already, workers: int, scheduler: str
 
 def main(args) -> int:
     from addon.core.study import load_points, plan, write_outputs
+    from addon.core.study_plots import write_plots
 
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -109,6 +112,7 @@ def main(args) -> int:
     sys.stderr.write("\n")
     records = [finished[p.key] for p in points]
     summary = write_outputs(records, out, args.target)
+    write_plots(records, out)
     print(json.dumps({"points": len(records), "slopes": summary["slopes"], "first_to_reach": summary["winners"]},
                      indent=1))
     return 0

@@ -3,7 +3,8 @@
 Each point is one independent job (addon.blender.study_point.run_point), so a sweep can run serially or on Dask
 workers. Points are appended to DIR/points.jsonl as they finish; a restarted study skips
 the keys already there (resume). Summaries: convergence slopes with confidence intervals,
-CSV/JSON tables, plots and a Markdown table of which method reaches an error first.
+CSV/JSON tables and a Markdown table of which method reaches an error first. The plots are in
+study_plots.py, which only scripts import (matplotlib is not bundled with the extension).
 """
 
 from __future__ import annotations
@@ -33,6 +34,13 @@ class StudyPoint:
         return f"{self.scene}|{self.method}|{self.spp}|{self.seed}|{self.evaluator}|{self.mode}|{self.resolution}"
 
 
+def default_methods() -> list[str]:
+    """The study's default methods: every registry entry with in_default_study."""
+    from .registry import METHODS
+
+    return [name for name, m in METHODS.items() if m.in_default_study]
+
+
 def plan(scenes, methods, spps, seeds: int, evaluator: str, mode: str = "shift", resolution=None) -> list[StudyPoint]:
     from .registry import check_n, method
 
@@ -57,13 +65,14 @@ def alias_energy(image: np.ndarray, reference: np.ndarray, spec) -> float | None
         return None
     from scipy.ndimage import gaussian_filter
 
+    from .twins import world_xy
+
     diff = (np.asarray(image) - reference).mean(axis=2)
     low = gaussian_filter(diff, sigma=2.0)
-    m = max(spec.width, spec.height)
-    pixel = spec.camera.ortho_scale / m
+    pixel = spec.camera.ortho_scale / max(spec.width, spec.height)  # world units per pixel (orthographic)
     rows, cols = np.indices(diff.shape)
-    x = (cols + 0.5 - spec.width / 2) * pixel - spec.params["centre"][0]
-    y = (spec.height / 2 - rows - 0.5) * pixel - spec.params["centre"][1]
+    wx, wy = world_xy(spec, cols + 0.5, rows + 0.5)  # the twins' camera model: location, shift, rotation
+    x, y = wx - spec.params["centre"][0], wy - spec.params["centre"][1]
     beyond = spec.params["k"] * np.hypot(x, y) / math.pi > 0.5 / pixel  # local frequency > Nyquist
     return float(np.sqrt(np.mean(low[beyond] ** 2))) if beyond.any() else 0.0
 
@@ -136,38 +145,4 @@ def write_outputs(records: list[dict], out: Path, target: float) -> dict:
     lines += [f"| {s['scene']} | {s['method']} | {s['slope']:.3f} | ±{s['ci95']:.3f} | {s['points']} |"
               for s in slopes]
     (out / "summary.md").write_text("\n".join(lines) + "\n")
-    _plots(records, out)
     return {"slopes": slopes, "winners": winners}
-
-
-def _plots(records: list[dict], out: Path) -> None:
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    for scene in sorted({r["scene"] for r in records}):
-        rows = [r for r in records if r["scene"] == scene]
-        fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
-        for name in sorted({r["method"] for r in rows}):
-            by_spp: dict = {}
-            for r in rows:
-                if r["method"] == name:
-                    by_spp.setdefault(r["spp"], []).append(r)
-            spps = sorted(by_spp)
-            err = [np.mean([r["rmse"] for r in by_spp[s]]) for s in spps]
-            secs = [np.mean([r["time_total"] for r in by_spp[s]]) for s in spps]
-            style = {"color": "black", "linestyle": "--", "linewidth": 2} if name == NATIVE else {}
-            axes[0].loglog(spps, err, marker="o", label=name, **style)
-            axes[1].loglog(secs, err, marker="o", label=name, **style)
-        axes[0].set_xlabel("samples per pixel")
-        axes[1].set_xlabel("seconds")
-        for ax in axes:
-            ax.set_ylabel("RMSE (linear)")
-            ax.grid(True, which="both", alpha=0.3)
-        axes[0].set_title(f"{scene}: error vs spp")
-        axes[1].set_title(f"{scene}: error vs time")
-        axes[1].legend(fontsize=7)
-        fig.tight_layout()
-        fig.savefig(out / f"plot_{scene}.png", dpi=90)
-        plt.close(fig)

@@ -61,7 +61,7 @@ def _ground_homography(spec):
     return hx, hy, (a[2], b[2], c[2])
 
 
-def _world_xy(spec, x, y):
+def world_xy(spec, x, y):
     """World (x, y) where each film position's ray meets the ground z = 0 (NaN if it does not)."""
     if _is_top_down(spec):
         return _ortho_world(spec, x, y)
@@ -90,7 +90,7 @@ def _palette(index: np.ndarray, *colours) -> np.ndarray:
 # -- checkerboard -----------------------------------------------------------------------
 def checkerboard(spec, x, y, t):
     p = spec.params
-    wx, wy = _world_xy(spec, x, y)
+    wx, wy = world_xy(spec, x, y)
     extent = p.get("extent", 4000.0)
     square = p.get("square", 0.5)
     with np.errstate(invalid="ignore"):
@@ -119,7 +119,7 @@ def _rotated(wx, wy, angle_deg):
 
 def moire(spec, x, y, t):
     p = spec.params
-    u, v = _rotated(*_world_xy(spec, x, y), p["angle_deg"])
+    u, v = _rotated(*world_xy(spec, x, y), p["angle_deg"])
     frac_w = p["width"] / p["period"]
     line = (np.mod(u / p["period"], 1.0) < frac_w) | (np.mod(v / p["period"], 1.0) < frac_w)
     return _select(line, _colour(p, "line_color"), _colour(p, "background"))
@@ -140,7 +140,7 @@ def _edge_geometry(p):
 
 def edge(spec, x, y, t):
     p = spec.params
-    wx, wy = _world_xy(spec, x, y)
+    wx, wy = world_xy(spec, x, y)
     (enx, eny, ec), lines = _edge_geometry(p)
     colour = _select(enx * wx + eny * wy < ec, _colour(p, "dark"), _colour(p, "light"))
     for (ax, ay, ac), (bx, by, bc) in lines:
@@ -206,7 +206,7 @@ def edge_box_integral(spec) -> np.ndarray:
 # -- zone plate ---------------------------------------------------------------------------
 def zone_plate(spec, x, y, t):
     p = spec.params
-    wx, wy = _world_xy(spec, x, y)
+    wx, wy = world_xy(spec, x, y)
     cx, cy = p["centre"]
     s = 0.5 + 0.5 * np.cos(p["k"] * ((wx - cx) ** 2 + (wy - cy) ** 2))
     lo, hi = _colour(p, "low"), _colour(p, "high")
@@ -245,7 +245,7 @@ def wheel_angle(spec, t):
 
 def wagon_wheel(spec, x, y, t):
     p = spec.params
-    wx, wy = _world_xy(spec, x, y)
+    wx, wy = world_xy(spec, x, y)
     theta = wheel_angle(spec, t)
     r = np.hypot(wx, wy)
     angle = np.arctan2(wy, wx) - theta  # object-space angle of the rotating wheel
@@ -257,7 +257,7 @@ def wagon_wheel(spec, x, y, t):
 # -- small objects ----------------------------------------------------------------------
 def small_objects(spec, x, y, t):
     p = spec.params
-    wx, wy = _world_xy(spec, x, y)
+    wx, wy = world_xy(spec, x, y)
     t = np.asarray(t, dtype=np.float64)
     inside = np.zeros(np.broadcast(wx, t).shape, dtype=bool)
     for cx, cy, w, h, vx, vy in p["rectangles"]:
