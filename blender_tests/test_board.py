@@ -19,11 +19,122 @@ def results(tmp_path_factory):
     return out
 
 
+def _demo_items(n=7, w=96, h=64):
+    from addon.core.board_layout import Item
+
+    ref = Item("reference", "reference", w, h, ["Reference", "Cycles BOX 4096 spp"])
+    return [ref] + [Item(f"m{i}_16", "result", w, h, ["Best candidate (Mitchell)  16 spp",
+                                                        "RMSE 0.0460  dE 1.18  0.06 s"]) for i in range(n)]
+
+
+def test_layout_fills_the_frame_without_blender():
+    """The demo's content (reference + 7 results of 96x64): 4 x 2 tiles at 3x, no empty region
+    larger than one tile, labels >= 2 % of the height, nothing overlapping, insets show pixels."""
+    from addon.core import board_layout as bl
+
+    plan = bl.plan_board(_demo_items(), "checkerboard 96x64", key={"hi": "0.846"})
+    assert (plan.width, plan.height) == (1920, 1080)
+    assert (plan.columns, plan.rows, plan.magnify) == (4, 2, 3)
+    area, w, h = bl.largest_empty_area(plan)
+    assert area <= plan.tile[0] * plan.tile[1] and not (w >= plan.tile[0] and h >= plan.tile[1])
+    assert min(lab.size for lab in plan.labels) >= 0.02 * plan.height
+    assert bl.text_overflow(plan) == []
+    assert plan.inset_factor >= 6 and plan.inset_window >= 6
+    boxes = plan.boxes
+    for i, a in enumerate(boxes):  # no two drawn boxes overlap, all inside the board
+        assert 0 <= a.x and a.x + a.width <= plan.width and 0 <= a.y and a.y + a.height <= plan.height
+        for b in boxes[i + 1:]:
+            assert (a.x + a.width <= b.x or b.x + b.width <= a.x or a.y + a.height <= b.y
+                    or b.y + b.height <= a.y), (a, b)
+    image, error = plan.box("m0_16", "image"), plan.box("m0_16", "error")
+    assert (image.width, image.height) == (error.width, error.height) == (96 * 3, 64 * 3)
+    assert {b.part for b in boxes if b.key == "reference"} == {"image", "scale", "legend"}
+    assert any(lab.text == "0.846" and lab.align == "RIGHT" for lab in plan.labels)
+
+
+def test_layout_adapts_to_content():
+    from addon.core import board_layout as bl
+
+    one = bl.plan_board(_demo_items(1), "one")  # two tiles: big pixels
+    assert one.magnify > 3 and (one.columns, one.rows) == (2, 1)
+    many = bl.plan_board(_demo_items(30, 64, 64), "thirty")  # the frame grows, labels grow with it
+    assert many.magnify == 1 and many.height >= 1080
+    assert min(lab.size for lab in many.labels) >= 0.02 * many.height
+    assert bl.text_overflow(many) == []
+    more = [bl.plan_board(_demo_items(5, 256, 256), "big"), bl.plan_board(_demo_items(14, 48, 32), "x")]
+    for plan in (one, many, *more):
+        _, w, h = bl.largest_empty_area(plan)  # no free space could hold a tile
+        assert not (w >= plan.tile[0] and h >= plan.tile[1]), (plan.width, plan.height, plan.tile, w, h)
+    fixed = bl.plan_board(_demo_items(2), "fixed", magnify=2)
+    assert fixed.magnify == 2
+    with pytest.raises(ValueError, match="board: nothing"):
+        bl.plan_board([], "none")
+
+
+def test_arrangements_give_references_their_cells():
+    from addon.core import board_layout as bl
+
+    layout = {"arrangement": "scenes", "columns": ["regular", "jitter"], "rows": ["edge", "moire"],
+              "results": ["edge/regular_4", "edge/jitter_4", "moire/regular_4", "moire/jitter_4"]}
+    res = {k: bl.Item(k, "result", 32, 24) for k in layout["results"]}
+    refs = {f"{s}/reference": bl.Item(f"{s}/reference", "reference", 32, 24) for s in ("edge", "moire")}
+    cells = {it.key: it.cell for it in bl.arrange(layout, res, refs)}
+    assert cells == {"edge/reference": (0, 0), "moire/reference": (0, 1), "edge/regular_4": (1, 0),
+                     "edge/jitter_4": (2, 0), "moire/regular_4": (1, 1), "moire/jitter_4": (2, 1)}
+    grid = {"arrangement": "grid", "columns": ["regular", "jitter"], "rows": [1, 16],
+            "results": ["regular_1", "jitter_1", "regular_16", "jitter_16"]}
+    res = {k: bl.Item(k, "result", 48, 32) for k in grid["results"]}
+    items = bl.arrange(grid, res, {"reference": bl.Item("reference", "reference", 48, 32)})
+    assert {it.key: it.cell for it in items}["jitter_16"] == (2, 1)
+
+
+def test_largest_empty_rectangle_against_brute_force():
+    from addon.core.board_layout import largest_empty_rectangle
+
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        mask = rng.random((rng.integers(1, 9), rng.integers(1, 9))) < 0.7
+        best = 0
+        for r0 in range(mask.shape[0]):
+            for r1 in range(r0 + 1, mask.shape[0] + 1):
+                for c0 in range(mask.shape[1]):
+                    for c1 in range(c0 + 1, mask.shape[1] + 1):
+                        if mask[r0:r1, c0:c1].all():
+                            best = max(best, (r1 - r0) * (c1 - c0))
+        area, w, h = largest_empty_rectangle(mask)
+        assert area == best == w * h
+
+
+def _empty_on_png(board: np.ndarray, cell: int = 4):
+    """Largest rectangle of board-background pixels in the exported PNG, in board pixels."""
+    from addon.core.board_layout import largest_empty_rectangle
+
+    background = np.all(board == board[0, 0], axis=2)
+    gh, gw = board.shape[0] // cell, board.shape[1] // cell
+    blocks = background[:gh * cell, :gw * cell].reshape(gh, cell, gw, cell).all(axis=(1, 3))
+    area, w, h = largest_empty_rectangle(blocks)
+    return area * cell * cell, w * cell, h * cell
+
+
 def test_board_png_holds_every_tile_pixel_exact(results):
     from PIL import Image
 
     board = np.asarray(Image.open(results / "board.png").convert("RGB"))
     assert board.shape[1] >= 1920 and board.shape[0] >= 1080
+    drawn = json.loads((results / "board_layout.json").read_text())
+    tile_w, tile_h = drawn["tile"]
+    area, w, h = _empty_on_png(board)
+    # A methods x spp grid has one free cell (column 0 of row 2, under the reference): the largest
+    # empty region holds that one tile (with the gaps around it), never two.
+    assert w < 2 * tile_w and h < 2 * tile_h and area < 2 * tile_w * tile_h, (area, w, h, drawn["tile"])
+    for text in drawn["texts"]:  # measured glyph widths stay inside the tile; labels >= 2 % high
+        assert text["size"] >= 0.02 * board.shape[0]
+        if text["key"] != "board":
+            x0 = drawn["boxes"][[b["key"] for b in drawn["boxes"]].index(text["key"])]["x"]
+            left = text["x"] - (text["measured_width"] if text["align"] == "RIGHT" else 0)
+            assert x0 <= left and left + text["measured_width"] <= x0 + tile_w, text
+    assert drawn["error_scale"]["mode"] == "shared" and drawn["error_scale"]["max"] > 0
+    assert any(t["text"] == f"{drawn['error_scale']['max']:.3g}" for t in drawn["texts"])
     layout = json.loads((results / "board.json").read_text())
     placements = json.loads((results / "board_layout.json").read_text())["placements"]
     assert sorted(p["name"] for p in placements) == sorted(layout["results"])
@@ -34,6 +145,13 @@ def test_board_png_holds_every_tile_pixel_exact(results):
         want = np.repeat(np.repeat(tile, m, axis=0), m, axis=1)
         got = board[p["y"]:p["y"] + p["height"], p["x"]:p["x"] + p["width"]]
         assert np.array_equal(got, want), p["name"]
+    reference = np.asarray(Image.open(results / "reference.png").convert("RGB"))  # the reference is a tile
+    box = next(b for b in drawn["boxes"] if b["key"] == "reference" and b["part"] == "image")
+    m = box["magnify"]
+    assert np.array_equal(board[box["y"]:box["y"] + box["height"], box["x"]:box["x"] + box["width"]],
+                          np.repeat(np.repeat(reference, m, axis=0), m, axis=1))
+    inset = next(b for b in drawn["boxes"] if b["part"] == "inset")
+    assert inset["magnify"] >= 6
 
 
 def test_board_blend_has_labels_point_clouds_and_reruns_reuse(results, fresh_blender):
@@ -83,6 +201,11 @@ def test_board_with_scenes_as_rows(tmp_path):
         assert np.array_equal(board[p["y"]:p["y"] + p["height"], p["x"]:p["x"] + p["width"]],
                               np.repeat(np.repeat(tile, m, axis=0), m, axis=1))
     assert layout["labels"]["zone_plate/jitter_4"][0].startswith("zone_plate: Jittered  4 spp")
+    refs = [b for b in layout["boxes"] if b["part"] == "image" and b["key"].endswith("/reference")]
+    assert [b["key"] for b in refs] == ["edge/reference", "zone_plate/reference"]  # each row opens with its own
+    assert len({b["y"] for b in refs}) == 2 and {b["x"] for b in refs} == {min(p["x"] for p in layout["boxes"])}
+    _, w, h = _empty_on_png(board)  # a full grid: no free space could hold a tile
+    assert not (w >= layout["tile"][0] and h >= layout["tile"][1]), (w, h, layout["tile"])
     bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "compare.py"), "--scene", "edge,moire",
                           "--evaluator", "twin", "--spp", "1,4", "--out", str(tmp_path / "bad")],
                          capture_output=True, text=True)

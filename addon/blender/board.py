@@ -1,22 +1,23 @@
 """The comparison board: a Blender scene built from a results folder, exported pixel-exact.
 
-World units are output pixels (x right, y = -row). Per result a tile: the rendered image at
-integer magnification (nearest texels), below it the error map against the reference, a
-magnified inset of the most aliased window, the pattern of one pixel as a real point-cloud
-object, its periodogram, and text labels. Columns are methods, rows spp (as board.json says).
+World units are output pixels (x right, y = -row). Where everything goes is decided by
+``core.board_layout`` (pure, unit-tested): per result a tile with the image and, below it at the
+same integer magnification, its error map on one shared colour scale; beside them the worst
+window magnified, one pixel's pattern as a real point-cloud object and its periodogram; labels.
+The reference is a tile too, with the key (scale and its range, point colours, inset) under it.
+This module only draws the plan (quads with nearest-texel images, text objects, point clouds).
 """
 
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 
 import bpy
 import numpy as np
 
-from ..core import figures
+from ..core import board_layout, figures
 from ..core.analysis import periodogram
 from ..core.comparison import load_reference, load_results
 from ..core.decorrelation import PixelPattern
@@ -26,11 +27,8 @@ from .compat import node_tree
 from .materials import emission_material
 from .pointcloud import pattern_object
 
-GAP = 8
-MARGIN = 40
-LABEL_H = 34
-MIN_SIZE = (1920, 1080)
 BACKGROUND = (0.97, 0.97, 0.97)
+INK = (0.05, 0.05, 0.05)
 
 
 @dataclass
@@ -73,122 +71,209 @@ def _quad(scene, name: str, x: float, y: float, w: float, h: float, material, z:
     return obj
 
 
-def _picture(scene, name: str, pixels: np.ndarray, path: Path, x: int, y: int, factor: int):
+def _picture(scene, name: str, pixels: np.ndarray, path: Path, box: board_layout.Box):
+    """An image drawn at the box's integer magnification (nearest texels: pixel-exact in the PNG)."""
     write_png(path, srgb8=pixels)
     h, w = pixels.shape[:2]
-    return _quad(scene, name, x, y, w * factor, h * factor, _image_material(name, path))
+    return _quad(scene, name, box.x, box.y, w * box.magnify, h * box.magnify, _image_material(name, path))
 
 
-def _text(scene, name: str, body: str, x: float, y: float, size: float, material):
+def _frame(scene, name: str, x: int, y: int, w: int, h: int, material, t: int = 2) -> None:
+    """A rectangle outline (where the inset's window is, drawn over the error map)."""
+    for i, (fx, fy, fw, fh) in enumerate(((x, y, w, t), (x, y + h - t, w, t), (x, y, t, h), (x + w - t, y, t, h))):
+        _quad(scene, f"{name} {i}", fx, fy, fw, fh, material, z=0.15)
+
+
+def _text(scene, name: str, label: board_layout.Label, material):
     curve = bpy.data.curves.new(name, type="FONT")
-    curve.body = body
-    curve.size = size
+    curve.body = label.text
+    curve.size = label.size
+    curve.align_x = label.align
     curve.materials.append(material)
     obj = bpy.data.objects.new(name, curve)
-    obj.location = (x, -y - size, 0.2)
+    # Label.y is the top of the line box; the baseline sits about one font size below it.
+    obj.location = (label.x, -label.y - round(0.95 * label.size), 0.2)
     scene.collection.objects.link(obj)
     return obj
 
 
-def _fit(max_factor: int, cols: int, rows: int, w: int, h: int) -> int:
-    """Largest integer magnification whose grid fits the minimum canvas (at least 1)."""
-    for m in range(max_factor, 0, -1):
-        panel = (w * m - 3 * GAP) // 4
-        tile_h = h * m + GAP + panel + GAP + LABEL_H
-        if MARGIN * 2 + cols * (w * m + GAP) <= MIN_SIZE[0] and MARGIN * 2 + rows * (tile_h + GAP) <= MIN_SIZE[1]:
-            return m
-    return 1
+def _text_widths(scene, objects: dict) -> dict[str, float]:
+    """Measured width of each text object (evaluated glyph outlines, board pixels)."""
+    depsgraph = scene.view_layers[0].depsgraph
+    depsgraph.update()
+    widths = {}
+    for name, obj in objects.items():
+        xs = [v[0] for v in obj.evaluated_get(depsgraph).bound_box]
+        widths[name] = round(max(xs) - min(xs), 1)
+    return widths
 
 
-def build_board(results_dir, *, magnify: int | None = None, name: str = "SamplingLab Board"):
-    """Build the board scene from a results folder; returns (scene, placements, labels)."""
+def _display_bytes(png: Path, linear: np.ndarray) -> np.ndarray:
+    """The sRGB bytes the run wrote beside its EXR (so the board shows exactly image.png)."""
+    if png.is_file():
+        from PIL import Image
+
+        with Image.open(png) as im:
+            pixels = np.asarray(im.convert("RGB"))
+        if pixels.shape[:2] == linear.shape[:2]:
+            return pixels
+    return srgb_bytes(linear)
+
+
+def _result_lines(rec: dict, arrangement: str | None, per_tile: tuple[float, float] | None) -> list[str]:
+    spec, errors, seconds = rec["spec"], rec["errors"], rec["timing_s"]["total"]
+    line1 = f"{rec['label']}  {spec['spp']} spp"
+    if arrangement == "scenes":
+        line1 = f"{spec['scene']}: {line1}"
+    line2 = f"RMSE {errors['rmse']:.4f}  dE {errors['delta_e_mean']:.2f}  {seconds:.2f} s"
+    if per_tile is not None:
+        line2 += f"  err<={per_tile[1]:.2g}"
+    return [line1, line2]
+
+
+def _reference_lines(how: dict, scene_name: str | None) -> list[str]:
+    kind = how.get("kind", "")
+    text = {"cycles_native_box": f"Cycles BOX {how.get('spp', '')} spp", "exact_box_integral": "exact box integral",
+            "twin_jitter_4096": "twin, jitter 4096 spp"}.get(kind, kind)
+    return [f"{scene_name}: reference" if scene_name else "Reference", text]
+
+
+def build_board(results_dir, *, magnify: int | None = None, name: str = "SamplingLab Board",
+                error_scale: str = "shared"):
+    """Build the board scene from a results folder; returns (scene, placements, labels).
+
+    The layout is ``core.board_layout``'s plan; this only draws it. ``error_scale`` is
+    ``shared`` (one colour scale over every tile, its range printed in the key) or ``per_tile``
+    (each error map scaled to its own maximum, printed in its label)."""
+    if error_scale not in ("shared", "per_tile"):
+        raise ValueError(f"error-scale: must be shared or per_tile, got {error_scale!r}")
     results_dir = Path(results_dir)
     layout, records = load_results(results_dir)
+    arrangement = layout.get("arrangement")
     # A tile's reference sits beside its folder: DIR/reference.exr, or DIR/<scene>/reference.exr
     # when the rows are scenes.
-    references = {}
+    references, hows = {}, {}
     for rec in records:
         parent = Path(rec["folder"]).parent
         if parent not in references:
             references[parent] = load_reference(parent)
-    h = max(r.shape[0] for r in references.values())
-    w = max(r.shape[1] for r in references.values())
-    cols, rows = layout["columns"], layout["rows"]
-    n = len(layout["results"])
-    if layout.get("arrangement") == "scenes":
-        cells = {key: (cols.index(key.split("/")[1].rsplit("_", 1)[0]), rows.index(key.split("/")[0]))
-                 for key in layout["results"]}
-        grid_cols, grid_rows = len(cols), len(rows)
-    elif layout.get("arrangement") == "sequence":
-        per_row = min(n, 4)
-        cells = {key: (i % per_row, i // per_row) for i, key in enumerate(layout["results"])}
-        grid_cols, grid_rows = per_row, math.ceil(n / per_row)
-    else:
-        cells = {f"{c}_{r}": (cols.index(c), rows.index(r)) for c in cols for r in rows}
-        grid_cols, grid_rows = len(cols), len(rows)
-    m = magnify or _fit(8, grid_cols, grid_rows, w, h)
-    panel = max(8, (w * m - 3 * GAP) // 4)
-    tile_w, tile_h = w * m, h * m + GAP + panel + GAP + LABEL_H
-    width = max(MIN_SIZE[0], 2 * MARGIN + grid_cols * (tile_w + GAP))
-    height = max(MIN_SIZE[1], 2 * MARGIN + grid_rows * (tile_h + GAP))
-    scene = bpy.data.scenes.new(name)
-    _setup_render(scene, width, height)
-    ink = _flat_material("SamplingLab Ink", (0.05, 0.05, 0.05))
-    kinds = sorted({json.loads((parent / "reference.json").read_text()).get("kind", "") for parent in references})
-    how = ", ".join(kinds)
-    _text(scene, "Board title", f"{layout['scene']}: reference {how}", MARGIN, 8, 18, ink)
-    placements, labels = [], {}
+            how_path = parent / "reference.json"
+            hows[parent] = json.loads(how_path.read_text()) if how_path.is_file() else {}
     by_name = {Path(r["folder"]).relative_to(results_dir).as_posix(): r for r in records}
+    images, errors = {}, {}
     for key in layout["results"]:
-        rec = by_name[key]
+        folder = Path(by_name[key]["folder"])
+        images[key] = read_exr(folder / "image.exr")[0][..., :3].astype(np.float64)
+        errors[key] = np.abs(images[key] - references[folder.parent]).mean(axis=2)
+    top = max(float(e.max()) for e in errors.values())
+    vmax = max(top, 1e-6)
+    ref_keys = {parent: ("reference" if parent == results_dir else
+                         f"{parent.relative_to(results_dir).as_posix()}/reference") for parent in references}
+    result_items = {}
+    for key in layout["results"]:
+        per_tile = (0.0, float(errors[key].max())) if error_scale == "per_tile" else None
+        ref = references[Path(by_name[key]["folder"]).parent]
+        result_items[key] = board_layout.Item(key, "result", ref.shape[1], ref.shape[0],
+                                              _result_lines(by_name[key], arrangement, per_tile))
+    ref_items = {}
+    for parent, ref in references.items():
+        scene_name = parent.name if arrangement == "scenes" else None
+        ref_items[ref_keys[parent]] = board_layout.Item(ref_keys[parent], "reference", ref.shape[1], ref.shape[0],
+                                                        _reference_lines(hows[parent], scene_name))
+    items = board_layout.arrange(layout, result_items, ref_items)
+    h, w = next(iter(references.values())).shape[:2]
+    kinds = ", ".join(sorted({_reference_lines(v, None)[1] for v in hows.values()}))
+    title = f"{layout['scene']}  {w}x{h}: error = mean |image - reference| ({kinds}), linear"
+    shared = error_scale == "shared"
+    key = {"scale": "mean |error|, one scale" if shared else "mean |error|, per tile",
+           "lo": "0", "hi": f"{vmax:.3g}" if shared else "tile max", "first": "first sample",
+           "last": "last sample"}
+    plan = board_layout.plan_board(items, title, key=key, magnify=magnify)
+    scene = bpy.data.scenes.new(name)
+    _setup_render(scene, plan.width, plan.height)
+    ink = _flat_material("SamplingLab Ink", INK)
+    panel_white = _flat_material("SamplingLab Panel", (1.0, 1.0, 1.0))
+    white = _flat_material("SamplingLab Frame", (1.0, 1.0, 1.0))
+    placements, labels, texts = [], {}, {}
+    for key_name, it in ((it.key, it) for it in items):
+        parts = plan.parts(key_name)
+        stem = key_name.replace("/", "_")
+        if it.kind == "reference":
+            parent = next(p for p, k in ref_keys.items() if k == key_name)
+            _picture(scene, f"{key_name} image", _display_bytes(parent / "reference.png", references[parent]),
+                     results_dir / f"board_{stem}_image.png", parts["image"])
+            _draw_key(scene, key_name, parts, results_dir, stem)
+            continue
+        rec = by_name[key_name]
         spec = rec["spec"]
-        col, row = cells[key]
-        x0, y0 = MARGIN + col * (tile_w + GAP), MARGIN + row * (tile_h + GAP)
         folder = Path(rec["folder"])
-        reference = references[folder.parent]
-        image = read_exr(folder / "image.exr")[0][..., :3].astype(np.float64)
-        h, w = image.shape[:2]
-        pixels = srgb_bytes(image)
-        _picture(scene, f"{key} image", pixels, folder / "board_image.png", x0, y0, m)
-        placements.append(Placement(key, x0, y0, w * m, h * m, m))
-        # Panels below the image: error map, inset, points, periodogram.
-        py = y0 + h * m + GAP
-        error = np.abs(image - reference).mean(axis=2)
-        err_small = error[:: max(1, math.ceil(max(w, h) / panel)), :: max(1, math.ceil(max(w, h) / panel))]
-        _picture(scene, f"{key} error", figures.false_colour(err_small, 0.0, max(0.05, float(error.max()))),
-                 folder / "board_error.png", x0, py, max(1, panel // max(err_small.shape)))
-        win = max(4, min(h, w) // 4)
-        r0, c0 = worst_window(error, win)
-        inset = pixels[r0:r0 + win, c0:c0 + win]
-        _picture(scene, f"{key} inset", inset, folder / "board_inset.png", x0 + panel + GAP, py,
-                 max(1, panel // win))
+        pixels = _display_bytes(folder / "image.png", images[key_name])
+        box = parts["image"]
+        _picture(scene, f"{key_name} image", pixels, folder / "board_image.png", box)
+        placements.append(Placement(key_name, box.x, box.y, box.width, box.height, box.magnify))
+        err = errors[key_name]
+        hi = vmax if shared else max(float(err.max()), 1e-6)
+        _picture(scene, f"{key_name} error", figures.false_colour(err, 0.0, hi), folder / "board_error.png",
+                 parts["error"])
+        win = plan.inset_window
+        r0, c0 = worst_window(err, win)
+        _picture(scene, f"{key_name} inset", pixels[r0:r0 + win, c0:c0 + win], folder / "board_inset.png",
+                 parts["inset"])
+        eb = parts["error"]
+        _frame(scene, f"{key_name} inset frame", eb.x + c0 * eb.magnify, eb.y + r0 * eb.magnify,
+               win * eb.magnify, win * eb.magnify, white)
         table = PixelPattern(spec["method"], spec["spp"], 1, 1, mode="shared", seed=spec["seed"],
                              **(spec.get("params") or {})).table
-        _quad(scene, f"{key} points panel", x0 + 2 * (panel + GAP), py, panel, panel,
-              _flat_material("SamplingLab Panel", (1.0, 1.0, 1.0)), z=-0.1)
-        cloud = pattern_object(table, f"{key} points", size=panel, scene=scene)
-        cloud.location = (x0 + 2 * (panel + GAP), -py - panel, 0.1)
-        spec_img = figures.periodogram_image(periodogram(table, 16)["image"], panel)
-        _picture(scene, f"{key} periodogram", spec_img, folder / "board_periodogram.png",
-                 x0 + 3 * (panel + GAP), py, 1)
-        errors, seconds = rec["errors"], rec["timing_s"]["total"]
-        line1 = f"{rec['label']}  {spec['spp']} spp  {spec['mode']}"
-        if layout.get("arrangement") == "scenes":
-            line1 = f"{spec['scene']}: {line1}"
-        line2 = f"RMSE {errors['rmse']:.4f}  dE2000 {errors['delta_e_mean']:.2f}  {seconds:.2f} s"
-        ty = py + panel + GAP
-        _text(scene, f"{key} label", line1, x0, ty, 13, ink)
-        _text(scene, f"{key} figures", line2, x0, ty + 16, 12, ink)
-        labels[key] = (line1, line2)
-    scale_y = MARGIN + grid_rows * (tile_h + GAP)
-    if scale_y + 24 <= height:
-        _picture(scene, "Error scale", figures.colour_scale(200, 10), results_dir / "board_scale.png",
-                 MARGIN, scale_y, 1)
-        _text(scene, "Error scale label", "error 0 .. max", MARGIN + 210, scale_y - 2, 12, ink)
-    board_layout = {"placements": [p.__dict__ for p in placements], "labels": labels, "size": [width, height]}
-    scene["sampling_lab_board"] = json.dumps(board_layout)
-    (results_dir / "board_layout.json").write_text(json.dumps(board_layout, indent=2))
+        pts = parts["points"]
+        _quad(scene, f"{key_name} points panel", pts.x, pts.y, pts.width, pts.height, panel_white, z=-0.1)
+        pad = round(0.05 * pts.width)  # points near the border keep their whole disc on the panel
+        cloud = pattern_object(table, f"{key_name} points", size=pts.width - 2 * pad, scene=scene)
+        cloud.location = (pts.x + pad, -pts.y - pts.height + pad, 0.1)
+        sp = parts["spectrum"]
+        power = periodogram(table, 16)["image"]
+        factor = max(1, sp.width // power.shape[0])
+        spec_img = figures.periodogram_image(power, factor * power.shape[0])
+        _picture(scene, f"{key_name} periodogram", spec_img, folder / "board_periodogram.png",
+                 board_layout.Box(key_name, "spectrum", sp.x + (sp.width - spec_img.shape[1]) // 2,
+                                  sp.y + (sp.height - spec_img.shape[0]) // 2, spec_img.shape[1],
+                                  spec_img.shape[0]))
+        labels[key_name] = tuple(it.lines)
+    names = {"line1": "label", "line2": "figures"}
+    for lab in plan.labels:
+        obj_name = "Board title" if lab.key == "board" else f"{lab.key} {names.get(lab.part, lab.part)}"
+        texts[obj_name] = _text(scene, obj_name, lab, ink)
+    widths = _text_widths(scene, texts)
+    board_json = {"placements": [p.__dict__ for p in placements], "labels": labels,
+                  "size": [plan.width, plan.height], "tile": list(plan.tile), "magnify": plan.magnify,
+                  "label_size": plan.label_size, "inset": {"window": plan.inset_window, "factor": plan.inset_factor},
+                  "error_scale": {"mode": error_scale, "min": 0.0, "max": vmax if shared else None},
+                  "empty_planned": dict(zip(("area", "width", "height"), board_layout.largest_empty_area(plan))),
+                  "boxes": [b.__dict__ for b in plan.boxes],
+                  "texts": [dict(lab.__dict__, name=n, measured_width=widths[n])
+                            for lab, n in zip(plan.labels, texts)]}
+    scene["sampling_lab_board"] = json.dumps(board_json)
+    (results_dir / "board_layout.json").write_text(json.dumps(board_json, indent=2))
     return scene, placements, labels
+
+
+# What the point clouds' colours mean: the same material (generation order, first -> last).
+LEGEND_POINTS = 12
+
+
+def _draw_key(scene, owner: str, parts: dict, results_dir: Path, stem: str) -> None:
+    if "scale" in parts:
+        bar = parts["scale"]
+        _picture(scene, f"{owner} error scale", figures.colour_scale(bar.width, bar.height),
+                 results_dir / f"board_{stem}_scale.png", bar)
+    if "legend" in parts:
+        lg = parts["legend"]
+        n = LEGEND_POINTS
+        xs = (np.arange(n) + 0.5) / n
+        pts = np.stack([xs, np.full(n, 0.5 * lg.height / lg.width)], axis=1)
+        cloud = pattern_object(pts, f"{owner} point legend", size=lg.width, scene=scene)
+        cloud.location = (lg.x, -lg.y - lg.height, 0.1)
+        radius = 0.4 * lg.height / lg.width
+        cloud.data.attributes["radius"].data.foreach_set("value", np.full(n, radius * lg.width, np.float32))
 
 
 def _setup_render(scene, width: int, height: int) -> None:
