@@ -33,7 +33,7 @@ def l2_star_discrepancy(points) -> float:
     # The three terms nearly cancel for good sets: sum exactly (fsum) to keep ~1e-15 relative.
     second = 2.0 ** (1 - d) / n * math.fsum(np.prod(1.0 - x * x, axis=1))
     rows = max(1, L2_CHUNK_ELEMENTS // (n * d))
-    parts = []
+    parts: list[float] = []
     for start in range(0, n, rows):
         block = x[start:start + rows]
         parts.extend(np.prod(1.0 - np.maximum(block[:, None, :], x[None, :, :]), axis=2).sum(axis=1))
@@ -62,10 +62,10 @@ def star_discrepancy_2d(points) -> float:
     np.add.at(hist, (rx, ry), 1)
     closed = hist.cumsum(0).cumsum(1)  # points with x <= xs[a] and y <= ys[b]
     area = np.outer(xs, ys)
-    over = (closed / n - area).max()
+    over = float(np.max(closed / n - area))
     open_count = np.zeros_like(closed)
     open_count[1:, 1:] = closed[:-1, :-1]  # points with x < xs[a] and y < ys[b]
-    under = (area - open_count / n).max()
+    under = float(np.max(area - open_count / n))
     return float(max(over, under))
 
 
@@ -169,3 +169,44 @@ def analyze(points, toroidal: bool = False) -> dict:
         out["periodogram_radial_mean"] = spec["radial_mean"]
         out["periodogram_anisotropy_db"] = spec["anisotropy_db"]
     return out
+
+
+LOW_FREQUENCY = 0.25  # cycles per pixel: the "low" band of an error image is |f| <= half of Nyquist
+
+
+def error_spectrum(error, low: float = LOW_FREQUENCY) -> dict:
+    """Error as a picture: the radially averaged power spectrum of an error image (image minus reference;
+    (H, W) or (H, W, C), channels averaged) and its low-frequency fraction.
+
+    power(f) = |DFT(e - mean e)|^2 / (H W) on the image's own frequency grid (cycles per pixel), so white
+    error of variance s^2 is flat at s^2. low_fraction is the share of the non-DC energy with |f| <= low;
+    white_low_fraction is the same share for a flat spectrum (the share of frequency bins), so
+    blueness = low_fraction / white_low_fraction is about 1 for white error and below 1 for blue error.
+    radial_power averages rings of width 1 / min(H, W) up to Nyquist (0.5).
+    """
+    e = np.asarray(error, dtype=np.float64)
+    if e.ndim == 3:
+        e = e.mean(axis=2)
+    if e.ndim != 2 or min(e.shape) < 2:
+        raise ValueError(f"error: expected an (H, W) or (H, W, C) image with H, W >= 2, got shape {np.shape(error)}")
+    if not np.isfinite(e).all():
+        raise ValueError("error: the error image holds NaN or infinite values")
+    if isinstance(low, bool) or not isinstance(low, (int, float)) or not 0 < low < 0.5 * math.sqrt(2):
+        raise ValueError(f"low: a frequency in (0, {0.5 * math.sqrt(2):.4f}) cycles per pixel, got {low!r}")
+    h, w = e.shape
+    power = np.abs(np.fft.fft2(e - e.mean())) ** 2 / (h * w)
+    f = np.hypot(np.fft.fftfreq(h)[:, None], np.fft.fftfreq(w)[None, :])
+    ac = f > 0
+    low_bins = ac & (f <= low + 1e-12)
+    total = float(power[ac].sum())
+    white = float(low_bins.sum()) / float(ac.sum())
+    low_fraction = float(power[low_bins].sum() / total) if total > 0 else white
+    rings = max(1, min(h, w) // 2)
+    ring = np.floor(f * 2 * rings).astype(np.int64)  # ring r holds r / (2 rings) <= |f| < (r + 1) / (2 rings)
+    keep = ac & (ring < rings)
+    sums = np.bincount(ring[keep], weights=power[keep], minlength=rings)
+    counts = np.bincount(ring[keep], minlength=rings)
+    radial = np.where(counts > 0, sums / np.maximum(counts, 1), np.nan)
+    return {"frequencies": ((np.arange(rings) + 0.5) / (2 * rings)).tolist(), "radial_power": radial.tolist(),
+            "low": float(low), "low_fraction": low_fraction, "white_low_fraction": white,
+            "blueness": low_fraction / white}

@@ -2,7 +2,10 @@
 
 shared: one pattern in every pixel; shift: a random toroidal Cranley-Patterson shift per
 pixel; rotate_shift: Mitchell's remedy, one table with a random square symmetry (90-degree
-rotations and flips) and toroidal shift per pixel; independent: a fresh pattern per pixel.
+rotations and flips) and toroidal shift per pixel; independent: a fresh pattern per pixel;
+zsobol: one screen-wide sequence of the method (its registry at_index), pixels in a scrambled
+Morton order (Ahmed & Wonka 2020, as pbrt-v4's ZSobolSampler; see zsobol.py), which makes the
+error blue noise over the screen. Cycles renders it through the texture camera.
 
 The per-pixel shifts and symmetries come from an integer hash of (pixel index, seed), so the
 Cycles film camera can recompute them inside the shader (no texture) and numpy gets the
@@ -13,10 +16,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from .registry import check_seed, generate, generate_many, method
+from .registry import METHODS, check_params, check_seed, generate, generate_many, method
 from .unit_interval import clamp_unit
 
-MODES = ("shared", "shift", "rotate_shift", "independent")
+MODES = ("shared", "shift", "rotate_shift", "independent", "zsobol")
 MAX_POSITIONS = 200_000_000  # H*W*K*dim float64 values held at once (1.6 GB), independent mode
 GOLDEN = 0x9E3779B9
 
@@ -87,13 +90,23 @@ class PixelPattern:
         self.mode, self.dim, self.spp = mode, dim, spp
         self.height, self.width = height, width
         m = method(name)
-        self.shift = self.symmetry = self.full = None
+        self.shift = self.symmetry = self.full = self.screen = None
         self.hashed = mode == "independent" and m.hashed_in_camera and dim <= 2 and not params
         if self.hashed:
             # Independent uniform samples: each (pixel, pass) hashed, so the film camera can compute
             # them too. 24 random bits per coordinate (6e-8 of a pixel).
             self.table = None
             self.key = np.uint32(seed_key(self.seed))
+            return
+        if mode == "zsobol":
+            if m.at_index is None:
+                able = ", ".join(k for k, v in METHODS.items() if v.at_index is not None)
+                raise ValueError(f"mode: zsobol needs a method with one screen-wide sequence ({able}); got {name}")
+            check_params(m, params)
+            from .zsobol import ZSobolPattern
+
+            self.screen = ZSobolPattern(height, width, spp, dim, self.seed, m.at_index)
+            self.table = None
             return
         if mode == "independent":
             if m.deterministic and not params.get("scramble"):
@@ -118,6 +131,8 @@ class PixelPattern:
         """(stop - start, H, W, dim) positions of passes start .. stop-1."""
         if self.hashed:
             return sample_hashes(self.height, self.width, self.key, start, stop, self.dim)
+        if self.screen is not None:
+            return clamp_unit(self.screen.passes(start, stop))
         if self.full is not None:
             return np.ascontiguousarray(np.moveaxis(self.full[:, :, start:stop], 2, 0))
         table = self.table[start:stop]  # (B, dim)

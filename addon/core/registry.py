@@ -14,7 +14,9 @@ from typing import Any, Callable
 import numpy as np
 
 from . import best_candidate as _bc
+from . import owen as _owen
 from . import patterns as _p
+from . import pmj as _pmj
 from . import poisson as _pd
 from .unit_interval import clamp_unit
 
@@ -79,6 +81,9 @@ class Method:
     family: str = "stochastic"
     many: Callable | None = None  # (n, dim, rng, count, **params) -> (count, n, dim), if vectorized
     cached: Callable | None = None  # (n, dim, seed, **params) -> points or None: a disk cache, same bits
+    # (indices uint64 array, dim, seed32) -> (..., dim) points of one screen-wide sequence at any index:
+    # what the zsobol decorrelation mode needs of its method (None: the method cannot be used there).
+    at_index: Callable | None = None
     # The decorrelation mode comparisons and the study always render this method with, whatever mode they
     # are given (regular: the lecture's pixel-centre grid, the same pattern in every pixel); None: the one asked.
     default_mode: str | None = None
@@ -139,6 +144,17 @@ METHODS: dict[str, Method] = {m.name: m for m in [
            progressive=True, family="blue-noise", cached=_bc.cached_or_none),
     Method("sobol", "Sobol (scrambled)", "scipy's scrambled Sobol' (LMS + digital shift), Cycles' baseline",
            _p.sobol, progressive=True, max_dim=10, family="low-discrepancy"),
+    Method("sobol_owen", "Sobol (Owen, Burley)",
+           "Sobol' with Burley 2020's hash-based nested uniform (Owen) scrambling per dimension and a "
+           "scrambled (shuffled) index; every 2^m prefix stays a (0,m,2)-net in dims 1-2",
+           _owen.sobol_owen, params=(Param("shuffle", bool, True, description="scramble the index too "
+                                           "(Burley's shuffling: a different Sobol' block per seed)"),),
+           progressive=True, max_dim=_owen.MAX_DIM, family="low-discrepancy", many=_owen.sobol_owen_many,
+           at_index=_owen.sobol_owen_at),
+    Method("pmj02", "Progressive multi-jittered (0,2)",
+           "Christensen, Kensler, Kilpatrick 2018: every prefix of 2^m points is a (0,m,2)-net and "
+           "stratified in 1-D (2-D sequence)",
+           _pmj.pmj02, progressive=True, max_dim=2, family="low-discrepancy", cached=_pmj.cached_or_none),
 ]}
 
 
@@ -188,13 +204,16 @@ def check_seed(seed) -> int:
     return int(seed)
 
 
-def generate_many(name: str, n: int, count: int, *, dim: int = 2, seed: int = 0, **params) -> np.ndarray:
+def generate_many(name: str, n: int | None, count: int, *, dim: int = 2, seed: int = 0, **params) -> np.ndarray:
     """count independent patterns, (count, n, dim): vectorized where the method allows, else one
     generate() per pattern with seeds drawn from seed. Same seed, same bits, either way."""
     m = method(name)
     dim = check_dim(m, dim)
     n = check_n(m, n, dim)
     values = check_params(m, params)
+    if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 1 <= count <= MAX_POINTS // (n or 1):
+        raise ValueError(f"count: must be an integer in [1, {MAX_POINTS // (n or 1)}] (count x n <= {MAX_POINTS}), "
+                         f"got {count!r}")
     rng = np.random.default_rng([check_seed(seed), 2])
     if m.many is not None:
         return clamp_unit(np.ascontiguousarray(m.many(n, dim, rng, count, **values), dtype=np.float64))
@@ -209,7 +228,16 @@ def generate(name: str, n: int | None, *, dim: int = 2, seed: int = 0, **params)
     n = check_n(m, n, dim)
     values = check_params(m, params)
     seed = check_seed(seed)
-    points = m.cached(n, dim, seed, **values) if m.cached is not None else None
-    if points is None:
-        points = m.func(n, dim, np.random.default_rng(seed), **values)
-    return clamp_unit(np.array(points, dtype=np.float64))
+    try:
+        points = m.cached(n, dim, seed, **values) if m.cached is not None else None
+    except (OSError, ValueError, EOFError):  # an unreadable or unwritable cache costs a recomputation
+        points = None
+    if points is not None and np.shape(points) != (n, dim):
+        points = None
+    try:
+        if points is None:
+            points = m.func(n, dim, np.random.default_rng(seed), **values)
+        return clamp_unit(np.array(points, dtype=np.float64))
+    except MemoryError:
+        raise ValueError(f"n: {name} with n = {n} in {dim}-D needs more memory than is free ({n * dim * 8 / 2**30:.2f} "
+                         "GiB for the points alone plus working memory); lower n") from None

@@ -1,0 +1,273 @@
+"""Beyond the lecture: Owen-scrambled Sobol' (Burley 2020), pmj02 (Christensen et al. 2018), the zsobol
+mode (Ahmed & Wonka 2020, as pbrt-v4) and the error spectrum, each against its defining property with
+slow references written here."""
+
+import hashlib
+import warnings
+from collections import Counter
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from addon.core import owen, pmj
+from addon.core.analysis import error_spectrum
+from addon.core.decorrelation import PixelPattern
+from addon.core.registry import METHODS, generate, generate_many
+from addon.core.zsobol import ZSobolIndexer, morton2
+
+BOUNDED = settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+
+
+# -- slow references --------------------------------------------------------------------------------
+def elementary_interval_failures(points, m: int) -> list:
+    """Every shape 2^-a x 2^-(m-a) of a (0,m,2)-net in base 2: each interval must hold n / 2^m points.
+    Pure Python over exact binary fractions (the points are dyadic or float64, floor is exact)."""
+    n = len(points)
+    failures = []
+    for a in range(m + 1):
+        b = m - a
+        counts = Counter((int(x * 2**a), int(y * 2**b)) for x, y in points.tolist())
+        if len(counts) != 2**m or set(counts.values()) != {n >> m}:
+            failures.append((a, b))
+    return failures
+
+
+def stratified_1d(column, m: int) -> bool:
+    return sorted(int(v * 2**m) for v in column.tolist()) == list(range(2**m))
+
+
+def morton_slow(x: int, y: int) -> int:
+    code = 0
+    for bit in range(16):
+        code |= ((x >> bit) & 1) << (2 * bit) | ((y >> bit) & 1) << (2 * bit + 1)
+    return code
+
+
+def digest(a) -> str:
+    return hashlib.sha256(np.ascontiguousarray(a, dtype=np.float64).tobytes()).hexdigest()[:16]
+
+
+# -- Owen-scrambled Sobol' ------------------------------------------------------------------------
+def test_sobol_matrices_equal_scipy_unscrambled_in_gray_code_order():
+    from scipy.stats import qmc
+
+    n = 1 << 12
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        ref = qmc.Sobol(10, scramble=False).random(n)
+    i = np.arange(n)
+    ours = owen.sobol_bits(i ^ (i >> 1), 10).astype(np.float64) * 2.0**-32
+    assert np.array_equal(ours, ref)
+
+
+def test_nested_uniform_scramble_is_an_owen_scramble():
+    """Owen's tree: output bit k (from the top) depends only on input bits 1..k, and each level is a
+    bijection, so two inputs sharing their top j bits share exactly their top j output bits."""
+    rng = np.random.default_rng(1)
+    x = rng.integers(0, 2**32, 4000, dtype=np.uint64).astype(np.uint32)
+    y = rng.integers(0, 2**32, 4000, dtype=np.uint64).astype(np.uint32)
+    for seed in (0, 1, 0xDEADBEEF, 2**32 - 1):
+        sx, sy = owen.nested_uniform_scramble(x, seed), owen.nested_uniform_scramble(y, seed)
+        common_in = [32 - int(v).bit_length() for v in (x ^ y).tolist()]
+        common_out = [32 - int(v).bit_length() for v in (sx ^ sy).tolist()]
+        assert common_in == common_out
+        block = owen.nested_uniform_scramble(np.arange(1 << 12, dtype=np.uint32) << np.uint32(20), seed)
+        assert len(set((block >> np.uint32(20)).tolist())) == 1 << 12  # a bijection on 12-bit prefixes
+    assert owen.reverse_bits(np.uint32(1)) == 2**31 and owen.reverse_bits(np.uint32(0x12345678)) == 0x1E6A2C48
+
+
+@BOUNDED
+@given(seed=st.integers(0, 2**63 - 1), shuffle=st.booleans())
+def test_sobol_owen_dims_1_2_are_nets_for_every_seed(seed, shuffle):
+    pts = generate("sobol_owen", 1024, dim=10, seed=seed, shuffle=shuffle)
+    for m in range(11):
+        assert elementary_interval_failures(pts[:2**m, :2], m) == [], m
+        for d in range(10):
+            assert stratified_1d(pts[:2**m, d], m), (m, d)
+
+
+def test_sobol_owen_dimensions_uncorrelated_and_seeds_differ():
+    pts = generate("sobol_owen", 4096, dim=10, seed=5)
+    assert np.abs(np.corrcoef(pts.T) - np.eye(10)).max() < 0.02
+    noshuffle = generate("sobol_owen", 2, dim=10, seed=2, shuffle=False)
+    assert not np.isin(noshuffle[1], noshuffle[0]).any()  # the bare hash_combine(seed, d) would repeat values
+    assert not np.array_equal(generate("sobol_owen", 64, seed=1), generate("sobol_owen", 64, seed=2))
+
+
+def test_sobol_owen_per_pixel_patterns_are_shuffled_nets():
+    many = generate_many("sobol_owen", 64, 50, seed=3)
+    assert many.shape == (50, 64, 2)
+    assert len({digest(p) for p in many}) == 50
+    for p in many[:10]:
+        assert elementary_interval_failures(p, 6) == []
+    full = PixelPattern("sobol_owen", 16, 4, 5, mode="independent", seed=9).all()
+    for r in range(4):
+        for c in range(5):
+            assert elementary_interval_failures(full[r, c], 4) == []
+
+
+# -- pmj02 -----------------------------------------------------------------------------------------
+@BOUNDED
+@given(seed=st.integers(0, 2**63 - 1))
+def test_pmj02_prefixes_are_nets_of_every_shape(seed):
+    pts = generate("pmj02", 1024, seed=seed)
+    for k in range(6):
+        for n in (4**k, 2 * 4**k):
+            m = n.bit_length() - 1
+            if n <= 1024:
+                assert elementary_interval_failures(pts[:n], m) == [], n
+                assert stratified_1d(pts[:n, 0], m) and stratified_1d(pts[:n, 1], m), n
+
+
+def test_pmj02_new_points_in_the_papers_subquadrants():
+    """Even step: point N+s lies in the subquadrant of point s's cell diagonally opposite to it;
+    odd step: points N+s and N+N/2+s fill the two remaining subquadrants of point s's cell."""
+    pts = generate("pmj02", 256, seed=4)
+    for k in range(4):
+        n = 4**k
+        side = 2 ** (k + 1)  # subquadrants of the 2^-k cells
+        q = np.floor(pts * side).astype(int)
+        for s in range(n):
+            assert tuple(q[n + s]) == tuple(q[s] ^ 1)
+            rest = {tuple(q[2 * n + s]), tuple(q[3 * n + s])}
+            assert rest == {(q[s][0] ^ 1, q[s][1]), (q[s][0], q[s][1] ^ 1)}
+
+
+def test_pmj02_progressive_same_bits_and_cache(monkeypatch, tmp_path):
+    long = generate("pmj02", 1000, seed=11)
+    assert np.array_equal(generate("pmj02", 37, seed=11), long[:37])
+    assert np.array_equal(generate("pmj02", 1000, dim=1, seed=11), long[:, :1])
+    monkeypatch.setenv("SAMPLING_LAB_CACHE", str(tmp_path))
+    monkeypatch.setattr(pmj, "CACHE_FROM", 512)
+    first = generate("pmj02", 1000, seed=11)  # computed and stored (1024 points)
+    assert np.array_equal(first, long) and list((tmp_path / "pmj02").glob("*.npz"))
+    assert np.array_equal(generate("pmj02", 600, seed=11), long[:600])  # a prefix of the stored table
+
+
+def test_same_seed_same_bits_on_every_line():
+    """Golden digests: the same on Python 3.11 / numpy 1.26 and Python 3.13 / numpy 2.x (raw PCG64
+    draws and integer arithmetic only)."""
+    assert digest(generate("sobol_owen", 256, dim=10, seed=7)) == "cb04959db7937489"
+    assert digest(generate("pmj02", 256, seed=7)) == "16a82d12f4adc809"
+    assert digest(generate_many("sobol_owen", 16, 8, seed=7)) == "6ea8d5b5a3e86ab4"
+    assert digest(PixelPattern("sobol_owen", 16, 8, 8, mode="zsobol", seed=7).all()) == "83e0d5f0e8a99ca4"
+
+
+def test_bad_input_names_the_parameter():
+    with pytest.raises(ValueError, match=r"dim: pmj02 allows an integer in \[1, 2\]"):
+        generate("pmj02", 16, dim=3)
+    with pytest.raises(ValueError, match=r"dim: sobol_owen allows an integer in \[1, 10\]"):
+        generate("sobol_owen", 16, dim=11)
+    with pytest.raises(ValueError, match="shuffle: sobol_owen expects true or false"):
+        generate("sobol_owen", 16, shuffle=1)
+    with pytest.raises(ValueError, match=r"mode: zsobol needs a method with one screen-wide sequence \(sobol_owen\)"):
+        PixelPattern("jitter", 16, 4, 4, mode="zsobol")
+    with pytest.raises(ValueError, match=r"spp: zsobol .* allowed \[1, 32\]"):
+        PixelPattern("sobol_owen", 65536, 8192, 8192, mode="zsobol")
+    for name in ("sobol_owen", "pmj02"):
+        assert METHODS[name].progressive and not METHODS[name].deterministic
+
+
+# -- zsobol ------------------------------------------------------------------------------------------
+def test_zsobol_pixel_order_is_a_morton_order():
+    assert [int(v) for v in morton2(np.arange(64) % 8, np.arange(64) // 8)] == \
+        [morton_slow(x, y) for x, y in zip(range(64), range(64)) for x, y in [(x % 8, x // 8)]]
+    for spp in (1, 2, 8, 16):
+        z = ZSobolIndexer(16, 16, spp)
+        log2_spp = max(0, (spp - 1).bit_length())
+        idx = z.indices(0, spp)  # (spp, H, W)
+        block = idx >> np.uint64(log2_spp)
+        assert (block == block[0]).all()  # a pixel's samples are one aligned block of the sequence
+        assert sorted((idx - (block << np.uint64(log2_spp))).ravel().tolist()) == sorted(list(range(spp)) * 256)
+        b = block[0].astype(np.int64)
+        assert sorted(b.ravel().tolist()) == list(range(256))
+        for j in range(5):  # every aligned 2^j square of pixels holds one aligned range of 4^j blocks
+            s = 2**j
+            for r in range(0, 16, s):
+                for c in range(0, 16, s):
+                    quad = b[r:r + s, c:c + s].ravel()
+                    assert quad.max() - quad.min() == 4**j - 1 and quad.min() % 4**j == 0
+        # the scrambled order is the Morton order with each base-4 digit permuted: reading the
+        # digits back through the same permutations gives the Morton code of the pixel
+        assert not np.array_equal(b, morton2(*np.meshgrid(np.arange(16), np.arange(16))).astype(np.int64))
+
+
+def test_zsobol_pixel_and_quad_sample_sets_are_nets():
+    pts = PixelPattern("sobol_owen", 16, 8, 8, mode="zsobol", seed=3).all()  # (H, W, K, 2)
+    for r in range(8):
+        for c in range(8):
+            assert elementary_interval_failures(pts[r, c], 4) == []
+    for r in range(0, 8, 2):
+        for c in range(0, 8, 2):
+            assert elementary_interval_failures(pts[r:r + 2, c:c + 2].reshape(-1, 2), 6) == []
+
+
+# -- error spectrum ---------------------------------------------------------------------------------
+def test_error_spectrum_white_and_blue_and_bad_input():
+    rng = np.random.default_rng(0)
+    white = error_spectrum(rng.normal(size=(128, 128)))
+    assert abs(white["blueness"] - 1) < 0.05 and abs(white["white_low_fraction"] - np.pi * 0.25**2) < 0.01
+    flat = np.array(white["radial_power"])
+    assert abs(flat[4:32].mean() - 1) < 0.1 and abs(flat[32:].mean() - 1) < 0.1  # flat at the variance
+    noise = rng.normal(size=(128, 128))
+    blue = noise - 0.25 * (np.roll(noise, 1, 0) + np.roll(noise, -1, 0) + np.roll(noise, 1, 1) + np.roll(noise, -1, 1))
+    assert error_spectrum(blue)["blueness"] < 0.5
+    with pytest.raises(ValueError, match="error: expected"):
+        error_spectrum(np.zeros(5))
+    with pytest.raises(ValueError, match="low: a frequency"):
+        error_spectrum(np.zeros((4, 4)), low=0.9)
+
+
+SMOOTH_ZONE_PLATE = """kind = "zone_plate"
+title = "Zone plate below Nyquist"
+resolution = [64, 64]
+frame = 1
+[camera]
+type = "ORTHO"
+location = [0.0, 0.0, 5.0]
+rotation_deg = [0.0, 0.0, 0.0]
+ortho_scale = 4.0
+[params]
+k = 6.0
+centre = [0.0, 0.0]
+low = [0.0, 0.0, 0.0]
+high = [1.0, 1.0, 1.0]
+background = [0.0, 0.0, 0.0]
+"""
+
+
+def twin_errors(scene_file, method, mode, spp, seeds):
+    from addon.core.render_job import RenderSpec, finish, run_render
+    from addon.core.scene_spec import load_scene
+    from addon.core.twins import TwinEvaluator
+
+    spec = load_scene(str(scene_file))
+    with TwinEvaluator(spec) as ev:
+        ref = ev.box_integral()
+        return [finish(run_render(RenderSpec(scene=str(scene_file), method=method, spp=spp, mode=mode, seed=s,
+                                             width=spec.width, height=spec.height), ev))["image"] - ref for s in seeds]
+
+
+def test_random_error_is_white_and_zsobol_error_is_blue(tmp_path):
+    """Through the twin evaluator (the render job's --evaluator twin path) on a zone plate whose rings stay
+    below Nyquist, so that neighbouring pixels integrate similar functions (Ahmed & Wonka's setting)."""
+    scene = tmp_path / "smooth_zone_plate.toml"
+    scene.write_text(SMOOTH_ZONE_PLATE)
+    spp = 16
+    random = [error_spectrum(e)["blueness"] for e in twin_errors(scene, "random", "shift", spp, range(3))]
+    assert all(0.85 < b < 1.15 for b in random), random
+    sobol = twin_errors(scene, "sobol", "shift", spp, range(3))
+    zsobol = twin_errors(scene, "sobol_owen", "zsobol", spp, range(3))
+    for s, z in zip(sobol, zsobol):
+        low_s, low_z = error_spectrum(s), error_spectrum(z)
+        assert low_z["blueness"] < 0.7 < 0.85 < low_s["blueness"]
+        white = low_s["white_low_fraction"]
+        energy_s = low_s["low_fraction"] * np.mean(s.mean(axis=2) ** 2)
+        energy_z = low_z["low_fraction"] * np.mean(z.mean(axis=2) ** 2)
+        assert energy_z < energy_s and white == low_z["white_low_fraction"]
+    # Ahmed & Wonka: the same RMSE as the base sampler (Owen-scrambled Sobol' per pixel), only bluer
+    base = twin_errors(scene, "sobol_owen", "independent", spp, range(3))
+    rmse = [float(np.sqrt(np.mean(np.square(e)))) for e in base + zsobol]
+    assert max(rmse[3:]) < 1.5 * min(rmse[:3]) and min(rmse[3:]) > min(rmse[:3]) / 1.5
