@@ -1,22 +1,40 @@
-"""Poisson disk sampling: dart throwing with a minimum distance, never an endless loop.
+"""Poisson disk sampling: points at mutual distance >= r (torus or plane metric), never an endless loop.
 
-2-D: a maximal fill (Ebeida-style): a grid of cells with diagonal < r (one point per cell),
-darts thrown per cell in 9 independent phase groups, then the uncovered parts of empty cells
-are split into quarters level by level (squares wholly inside a disk are dropped) until
-none is left. scipy's PoissonDisk is not maximal and ~25x slower; no library does this.
-d-D (d >= 3): dart throwing in batches against a KD-tree, stopped after a stated number of
-consecutive rejected darts.
+1-D, 2-D and 3-D: a maximal fill after Ebeida et al. 2011 ("Efficient maximal Poisson-disk
+sampling"). A grid of cells with diagonal < r holds at most one point per cell. Each round
+throws one uniform dart into every active cell, and the darts are taken in a uniformly random
+order: a dart is kept when no earlier kept point lies closer than r. The order is random, so no
+cell class is favoured (no lattice). The rounds are computed in parallel but give exactly the
+sequential result: a dart is kept iff no conflicting dart of higher priority is kept, found by
+rounds of local priority maxima (greedy independent set). Then the uncovered parts of empty
+cells are split into 2^d sub-boxes level by level, boxes wholly inside a disk are dropped, and
+each cell gets one dart in a uniformly chosen remaining box per level, in random order, until
+nothing is left: maximal by construction (every spot of the domain lies within r of a point).
+
+Order of the points: the order in which the darts were kept (round by round, each round in its
+random order). It is the order of sequential dart throwing, so with n given, the n points are
+the first n darts kept by dart throwing at radius r (default r = 0.7 d_hex(n)): a genuine
+n-point Poisson disk pattern, not a subset of cells. They are not a prefix of the n+1 pattern
+(the radius depends on n), so the method is not progressive.
+
+d >= 4: plain dart throwing in batches against a KD-tree (sequential semantics), stopped after
+a stated number of consecutive rejected darts: d_min >= r holds, maximality is not guaranteed.
 """
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
 
+from .unit_interval import ONE_MINUS_EPSILON
+
 MEMORY_LIMIT_BYTES = 2 * 1024**3
-MAX_SUBDIVISION_LEVELS = 40
-DART_ROUNDS = 3
+MAX_SUBDIVISION_LEVELS = 52  # a box side of cell / 2^52 is below the float64 spacing of a coordinate
+DART_ROUNDS = 1
+GRID_MAX_DIM = 3  # the maximal grid fill up to 3-D; dart throwing above
+RETRIES = 8  # fills tried when a maximal fill holds fewer than the n points asked for
 
 
 def hexagonal_distance(n: int) -> float:
@@ -46,11 +64,17 @@ def max_points_bound(radius: float, dim: int, toroidal: bool) -> int:
     return max(1, int(side**dim / _ball_volume(dim, radius / 2.0)))
 
 
+def _grid_shape(radius: float, dim: int) -> tuple[int, int]:
+    """(g, k): g^dim cells of side 1/g < r/sqrt(dim); neighbours within r lie <= k cells away."""
+    g = int(math.floor(math.sqrt(dim) / radius)) + 1
+    return g, int(math.ceil(radius * g))
+
+
 def check_memory(radius: float, dim: int) -> None:
     expected = 1.0 / _ball_volume(dim, radius / 2.0)  # bound on the point count of a maximal fill
-    if dim == 2:
-        cells = (math.sqrt(2.0) / radius + 3) ** 2
-        need = cells * 8 * 8 + expected * 2 * 8 * 4
+    if dim <= GRID_MAX_DIM:
+        cells = (math.sqrt(dim) / radius + 1 + 2 * math.ceil(radius * (math.sqrt(dim) / radius + 1))) ** dim
+        need = cells * 8 * (dim + 2) + expected * 2 * 8 * 4 * dim
     else:
         need = expected * dim * 8 * 6
     if need > MEMORY_LIMIT_BYTES:
@@ -73,135 +97,294 @@ def poisson_disk(n, dim, rng, radius=None, toroidal=True):
         raise ValueError(f"radius: {radius:g} lets at most {bound} points fit in {dim}-D; "
                          f"ask for n <= {bound} or a smaller radius")
     check_memory(radius, dim)
-    if dim == 2:
-        points = _maximal_2d(radius, rng, toroidal)
-    else:
-        points = _dart_throwing(n, dim, radius, rng, toroidal)
-    if n is None:
-        return points
-    if len(points) < n:
-        raise ValueError(f"radius: {radius:g} fit only {len(points)} points in {dim}-D "
-                         f"(maximal fill); ask for n <= {len(points)} or a smaller radius")
-    return points[:n]
+    best = np.zeros((0, dim))
+    for _ in range(RETRIES if n is not None else 1):
+        if dim <= GRID_MAX_DIM:
+            points = _MaximalFill(radius, dim, toroidal).run(rng, n)
+        else:
+            points = _dart_throwing(n, dim, radius, rng, toroidal)
+        if n is None:
+            return points
+        if len(points) >= n:
+            return points[:n]
+        best = points if len(points) > len(best) else best
+    kind = "maximal fills" if dim <= GRID_MAX_DIM else "dart throwing runs"
+    raise ValueError(f"radius: {radius:g} fit only {len(best)} points in {dim}-D ({RETRIES} {kind}); "
+                     f"ask for n <= {len(best)} or a smaller radius")
 
 
-def _wrap(d: np.ndarray, toroidal: bool) -> np.ndarray:
-    return d - np.round(d) if toroidal else d
+class _MaximalFill:
+    """The grid and the dart rounds of one maximal fill in 1-3 dimensions.
 
-
-_OFFSETS = np.array([(di, dj) for di in range(-2, 3) for dj in range(-2, 3)])
-
-
-class _Grid:
-    """Cells of side 1/G < r/sqrt(2): each holds at most one point (NaN when empty).
-
-    The arrays carry a 2-cell NaN border so that the 5x5 neighbourhood of any cell is one
-    gather; on the torus the neighbour indices wrap instead.
+    Points live in padded flat arrays (a border of k cells on every side). On the torus the
+    border holds the periodic images (coordinates shifted by whole periods), so one gather of the
+    (2k+1)^d neighbour cells sees the nearest image of every point within r, and distances are
+    plain differences in both metrics.
     """
 
-    def __init__(self, radius: float, toroidal: bool):
-        g = int(math.floor(math.sqrt(2.0) / radius)) + 1
-        if toroidal:
-            g = max(3, 3 * math.ceil(g / 3))  # phase groups stay 3 cells apart across the seam
-        self.g, self.cell, self.r, self.toroidal = g, 1.0 / g, radius, toroidal
-        self.px = np.full((g + 4, g + 4), np.nan)
-        self.py = np.full((g + 4, g + 4), np.nan)
-        self.order: list[np.ndarray] = []
+    def __init__(self, radius: float, dim: int, toroidal: bool):
+        self.r, self.r2, self.dim, self.toroidal = radius, radius * radius, dim, toroidal
+        self.g, self.k = _grid_shape(radius, dim)
+        self.cell = 1.0 / self.g
+        self.side = self.g + 2 * self.k
+        self.strides = np.array([self.side ** (dim - 1 - a) for a in range(dim)], dtype=np.int64)
+        size = self.side**dim
+        self.none = size  # a sentinel slot past the padded cells, always empty
+        self.pos = np.full((dim, size + 1), np.nan)  # coordinates per padded cell, NaN when empty
+        self.owner = np.full(size + 1, -1, dtype=np.int64)  # index of the point (image) in each cell
+        rng_k = range(-self.k, self.k + 1)
+        offs = np.array(list(itertools.product(rng_k, repeat=dim)), dtype=np.int64).reshape(-1, dim)
+        gap = np.maximum(np.abs(offs) - 1, 0) * self.cell  # smallest distance between the two cells
+        offs = offs[(gap * gap).sum(axis=1) < self.r2 * (1 + 1e-9)]  # cells that can hold a neighbour
+        self.offsets = offs @ self.strides
+        periods = int(math.ceil(self.k / self.g))
+        self.shifts = np.array(list(itertools.product(range(-periods, periods + 1), repeat=dim)),
+                               dtype=np.int64).reshape(-1, dim) if toroidal else np.zeros((1, dim), np.int64)
+        self.points: list[np.ndarray] = []
+        self.count = 0
+        self.filled = np.zeros(self.g**dim, dtype=bool)  # interior cells that hold a point
 
-    def empty(self, ci, cj) -> np.ndarray:
-        return np.isnan(self.px[ci + 2, cj + 2])
+    # -- cells ---------------------------------------------------------------------------
+    def padded(self, cells: np.ndarray) -> np.ndarray:
+        """Flat padded index of interior cells given as (dim, M) integer coordinates."""
+        return (cells + self.k).T @ self.strides
 
-    def neighbours(self, ci: np.ndarray, cj: np.ndarray):
-        """(px, py) of the points in the 5x5 neighbour cells, each (M, 25), NaN where none."""
-        stride = self.g + 4
-        if self.toroidal:
-            ni = (ci[:, None] + _OFFSETS[None, :, 0]) % self.g
-            nj = (cj[:, None] + _OFFSETS[None, :, 1]) % self.g
-            flat = (ni + 2) * stride + (nj + 2)
-        else:
-            flat = ((ci + 2) * stride + (cj + 2))[:, None] + (_OFFSETS[:, 0] * stride + _OFFSETS[:, 1])[None, :]
-        return self.px.ravel().take(flat), self.py.ravel().take(flat)
+    def interior_id(self, cells: np.ndarray) -> np.ndarray:
+        flat = np.zeros(cells.shape[1], dtype=np.int64)
+        for a in range(self.dim):
+            flat = flat * self.g + cells[a]
+        return flat
 
-    def conflicts(self, ci, cj, x, y) -> np.ndarray:
-        px, py = self.neighbours(ci, cj)
-        dx, dy = _wrap(x[:, None] - px, self.toroidal), _wrap(y[:, None] - py, self.toroidal)
-        return (dx * dx + dy * dy < self.r * self.r).any(axis=1)  # NaN compares False
+    def _images(self, cells: np.ndarray, x: np.ndarray):
+        """(flat padded index, coordinates) of every stored image of points in cells, (dim, M)."""
+        for s in self.shifts:
+            c = cells + (s * self.g)[:, None]
+            ok = ((c >= -self.k) & (c < self.g + self.k)).all(axis=0)
+            if ok.all():
+                yield self.padded(c), x + s[:, None].astype(np.float64), None
+            elif ok.any():
+                yield self.padded(c[:, ok]), x[:, ok] + s[:, None].astype(np.float64), ok
 
-    def covered(self, ci, cj, x0, y0, size) -> np.ndarray:
-        """Squares [x0, x0+size) x [y0, y0+size) lying wholly inside one existing disk."""
+    def gather(self, flat: np.ndarray) -> np.ndarray:
+        """Neighbour cell indices (M, K) of padded cells flat (M,)."""
+        return flat[:, None] + self.offsets[None, :]
+
+    def near_points(self, cells: np.ndarray, x: np.ndarray) -> np.ndarray:
+        """For points x (dim, M) in cells: is any stored point closer than r?"""
+        nb = self.gather(self.padded(cells))
+        d2 = np.zeros(nb.shape)
+        for a in range(self.dim):
+            diff = self.pos[a].take(nb)
+            diff -= x[a][:, None]
+            diff *= diff
+            d2 += diff
+        return (d2 < self.r2).any(axis=1)  # NaN (empty) compares False
+
+    def covered(self, cells: np.ndarray, lo: np.ndarray, size: float) -> np.ndarray:
+        """Boxes [lo, lo + size]^d (dim, M) lying wholly inside one disk (farthest corner < r)."""
+        nb = self.gather(self.padded(cells))
         half = size / 2.0
-        px, py = self.neighbours(ci, cj)
-        # Farthest corner from each neighbour point, computed in place (these arrays are the hot path).
-        fx = np.subtract((x0 + half)[:, None], px, out=px)
-        fy = np.subtract((y0 + half)[:, None], py, out=py)
-        if self.toroidal:
-            fx -= np.round(fx)
-            fy -= np.round(fy)
-        np.abs(fx, out=fx)
-        np.abs(fy, out=fy)
-        fx += half
-        fy += half
-        np.multiply(fx, fx, out=fx)
-        np.multiply(fy, fy, out=fy)
-        fx += fy
-        return (fx < self.r * self.r).any(axis=1)
+        d2 = np.zeros(nb.shape)
+        for a in range(self.dim):
+            diff = self.pos[a].take(nb)
+            diff -= (lo[a] + half)[:, None]
+            np.abs(diff, out=diff)
+            diff += half
+            diff *= diff
+            d2 += diff
+        return (d2 < self.r2).any(axis=1)
 
-    def throw(self, ci, cj, x, y, rng) -> np.ndarray:
-        """Accept darts (one per distinct cell) group by group; return the accepted mask."""
-        accepted = np.zeros(x.shape, dtype=bool)
-        for a in range(3):
-            for b in range(3):
-                sel = np.flatnonzero((ci % 3 == a) & (cj % 3 == b))
-                if sel.size == 0:
-                    continue
-                ok = ~self.conflicts(ci[sel], cj[sel], x[sel], y[sel])
-                take = rng.permutation(sel[ok])
-                self.px[ci[take] + 2, cj[take] + 2] = x[take]
-                self.py[ci[take] + 2, cj[take] + 2] = y[take]
-                self.order.append(np.stack([x[take], y[take]], axis=1))
-                accepted[take] = True
-        return accepted
+    def insert(self, cells: np.ndarray, x: np.ndarray) -> None:
+        ids = np.arange(self.count, self.count + x.shape[1])
+        for flat, xs, ok in self._images(cells, x):
+            self.pos[:, flat] = xs
+            self.owner[flat] = ids if ok is None else ids[ok]
+        self.filled[self.interior_id(cells)] = True
+        self.points.append(x.T.copy())
+        self.count += x.shape[1]
 
+    # -- one round of darts, one per cell, taken in a random order --------------------------
+    def throw(self, cells: np.ndarray, x: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+        """Keep the darts x (dim, M) (distinct cells) that sequential dart throwing in a uniformly
+        random order would keep; insert them in that order; return the kept mask."""
+        m = x.shape[1]
+        priority = rng.permutation(m)  # dart i is thrown as number priority[i]
+        alive = ~self.near_points(cells, x) if self.count else np.ones(m, dtype=bool)
+        kept = np.zeros(m, dtype=bool)
+        live = np.flatnonzero(alive)
+        if live.size:
+            i, j = self._dart_conflicts(cells[:, live], x[:, live])
+            i, j = live[i], live[j]
+            lonely = np.ones(m, dtype=bool)
+            lonely[i] = False
+            kept |= alive & lonely  # no conflicting dart at all
+            alive &= ~lonely
+            while i.size:
+                # A live dart whose live conflicting darts all come later is kept; their darts die.
+                earlier = np.zeros(m, dtype=bool)
+                earlier[i[priority[j] < priority[i]]] = True
+                win = alive & ~earlier
+                kept |= win
+                dead = np.zeros(m, dtype=bool)
+                dead[i[win[j]]] = True
+                alive &= ~win & ~dead
+                both = alive[i] & alive[j]
+                i, j = i[both], j[both]
+                alone = alive.copy()
+                alone[i] = False
+                kept |= alone
+                alive &= ~alone
+        take = np.flatnonzero(kept)
+        take = take[np.argsort(priority[take], kind="stable")]
+        if take.size:
+            self.insert(cells[:, take], x[:, take])
+        return kept
 
-def _maximal_2d(radius: float, rng: np.random.Generator, toroidal: bool) -> np.ndarray:
-    grid = _Grid(radius, toroidal)
-    g, c = grid.g, grid.cell
-    ci, cj = [a.ravel() for a in np.indices((g, g))]
-    for _ in range(DART_ROUNDS):
-        u = rng.random((2, ci.size))
-        accepted = grid.throw(ci, cj, (ci + u[0]) * c, (cj + u[1]) * c, rng)
-        ci, cj = ci[~accepted], cj[~accepted]
-        still_open = ~grid.covered(ci, cj, ci * c, cj * c, c)  # a covered cell can never take a point
-        ci, cj = ci[still_open], cj[still_open]
-    # Fragments of still-open cells: (cell i, cell j, x0, y0) at a common size per level.
-    x0, y0, size = ci * c, cj * c, c
-    for _ in range(MAX_SUBDIVISION_LEVELS):
-        if ci.size == 0:
-            break
-        size /= 2.0
-        ci, cj = np.repeat(ci, 4), np.repeat(cj, 4)
-        x0 = np.repeat(x0, 4) + np.tile([0.0, size, 0.0, size], x0.size)
-        y0 = np.repeat(y0, 4) + np.tile([0.0, 0.0, size, size], y0.size)
-        if not toroidal:
-            inside = (x0 < 1.0) & (y0 < 1.0)
-            ci, cj, x0, y0 = ci[inside], cj[inside], x0[inside], y0[inside]
-        keep = grid.empty(ci, cj) & ~grid.covered(ci, cj, x0, y0, size)
-        ci, cj, x0, y0 = ci[keep], cj[keep], x0[keep], y0[keep]
-        if ci.size == 0:
-            break
-        # One dart per cell, in a fragment chosen uniformly (all fragments have equal area).
-        pick = rng.permutation(ci.size)
-        cell_id = ci[pick] * g + cj[pick]
-        _, first = np.unique(cell_id, return_index=True)
-        chosen = pick[first]
-        u = rng.random((2, chosen.size))
-        xs = np.minimum(x0[chosen] + u[0] * size, 1.0 - 1e-16) if not toroidal else x0[chosen] + u[0] * size
-        ys = np.minimum(y0[chosen] + u[1] * size, 1.0 - 1e-16) if not toroidal else y0[chosen] + u[1] * size
-        grid.throw(ci[chosen], cj[chosen], xs, ys, rng)
-        filled = ~grid.empty(ci, cj)
-        ci, cj, x0, y0 = ci[~filled], cj[~filled], x0[~filled], y0[~filled]
-    points = np.concatenate(grid.order) if grid.order else np.zeros((0, 2))
-    return np.mod(points, 1.0)
+    def _dart_conflicts(self, cells: np.ndarray, x: np.ndarray):
+        """Pairs (i, j), both directions, of darts closer than r (one dart per cell)."""
+        m = x.shape[1]
+        pos = np.full((self.dim, self.pos.shape[1]), np.nan)
+        owner = np.full(self.pos.shape[1], -1, dtype=np.int64)
+        ids = np.arange(m)
+        for flat, xs, ok in self._images(cells, x):
+            pos[:, flat] = xs
+            owner[flat] = ids if ok is None else ids[ok]
+        nb = self.gather(self.padded(cells))
+        d2 = np.zeros(nb.shape)
+        for a in range(self.dim):
+            diff = pos[a].take(nb)
+            diff -= x[a][:, None]
+            diff *= diff
+            d2 += diff
+        other = owner.take(nb)
+        hit = (d2 < self.r2) & (other != ids[:, None])  # a dart never conflicts with its own image
+        i, col = np.nonzero(hit)
+        return i, other[i, col]
+
+    # -- the whole fill ---------------------------------------------------------------------
+    def run(self, rng: np.random.Generator, n: int | None) -> np.ndarray:
+        dim, c = self.dim, self.cell
+        cells = np.indices((self.g,) * dim).reshape(dim, -1).astype(np.int64)
+        for _ in range(DART_ROUNDS):
+            if cells.shape[1] == 0:
+                break
+            x = self._clamp((cells + rng.random(cells.shape)) * c)
+            kept = self.throw(cells, x, rng)
+            if n is not None and self.count >= n:
+                return self.result()
+            cells = cells[:, ~kept]
+        # Boxes (cell, lower corner, common size) with the points whose disks reach into each box.
+        lo, size = cells * c, c
+        near = self.reaching(cells, lo, size)
+        cells, lo, near = self.prune(cells, lo, size, near)
+        corners = np.array(list(itertools.product((0.0, 1.0), repeat=dim))).T  # (dim, 2^dim)
+        for _ in range(MAX_SUBDIVISION_LEVELS):
+            if cells.shape[1] == 0:
+                break
+            size /= 2.0
+            nsub = corners.shape[1]
+            cells = np.repeat(cells, nsub, axis=1)
+            near = np.repeat(near, nsub, axis=0)
+            lo = np.repeat(lo, nsub, axis=1) + np.tile(corners * size, lo.shape[1])
+            cells, lo, near = self.prune(cells, lo, size, near)
+            if cells.shape[1] == 0:
+                break
+            # One dart per cell, in a box chosen uniformly among the cell's boxes (equal areas).
+            pick = rng.permutation(cells.shape[1])
+            _, first = np.unique(self.interior_id(cells[:, pick]), return_index=True)
+            chosen = np.sort(pick[first])
+            x = self._clamp(lo[:, chosen] + rng.random((dim, chosen.size)) * size)
+            before = self.count
+            self.throw(cells[:, chosen], x, rng)
+            if n is not None and self.count >= n:
+                return self.result()
+            if self.count > before:
+                keep = ~self.filled[self.interior_id(cells)]
+                cells, lo, near = cells[:, keep], lo[:, keep], near[keep]
+                # Boxes near the new points get their lists of reaching disks rebuilt from the grid.
+                touched = self.near_new(before)[self.interior_id(cells)]
+                if touched.any():
+                    fresh = self.reaching(cells[:, touched], lo[:, touched], size)
+                    width = max(near.shape[1], fresh.shape[1])
+                    near = np.pad(near, ((0, 0), (0, width - near.shape[1])), constant_values=self.none)
+                    near[touched] = np.pad(fresh, ((0, 0), (0, width - fresh.shape[1])), constant_values=self.none)
+        else:
+            if cells.shape[1]:
+                raise RuntimeError("poisson: the maximal fill did not finish subdividing")  # never seen
+        return self.result()
+
+    def reaching(self, cells: np.ndarray, lo: np.ndarray, size: float) -> np.ndarray:
+        """(M, W) slots (flat padded cell indices; the empty sentinel slot for none) of the stored
+        points (images) whose disks reach into the boxes [lo, lo + size]^d, nearest cells first."""
+        nb = self.gather(self.padded(cells))
+        nb = np.where(self.owner.take(nb) >= 0, nb, self.none)
+        return self._compact(nb, self._box_distances(nb, lo, size)[1])
+
+    def _box_distances(self, slots: np.ndarray, lo: np.ndarray, size: float):
+        """Squared farthest and nearest distance from each slot's point to its box (NaN if none)."""
+        half = size / 2.0
+        far = close = None
+        for a in range(self.dim):
+            diff = self.pos[a].take(slots)
+            diff -= (lo[a] + half)[:, None]
+            np.abs(diff, out=diff)
+            gap = diff - half
+            np.maximum(gap, 0.0, out=gap)
+            gap *= gap
+            diff += half
+            diff *= diff
+            if far is None:
+                far, close = diff, gap
+            else:
+                far += diff
+                close += gap
+        return far, close
+
+    def _compact(self, slots: np.ndarray, close: np.ndarray) -> np.ndarray:
+        """Keep the slots whose disks reach into the box (nearest distance < r), sentinel last."""
+        slots = np.where(close < self.r2, slots, self.none)  # NaN (none) compares False
+        slots.sort(axis=1)  # the sentinel is the largest slot index
+        width = int((slots != self.none).sum(axis=1).max()) if slots.size else 0
+        return slots[:, :width]
+
+    def prune(self, cells, lo, size, near):
+        """Drop boxes wholly inside one disk (farthest corner < r) and disks no longer reaching in."""
+        far, close = self._box_distances(near, lo, size)
+        keep = ~(far < self.r2).any(axis=1)
+        near = self._compact(near[keep], close[keep])
+        return cells[:, keep], lo[:, keep], near
+
+    def near_new(self, before: int) -> np.ndarray:
+        """Mask over interior cells: within k cells of a point added since `before`."""
+        new = self._points_since(before)
+        cells = np.minimum((new.T * self.g).astype(np.int64), self.g - 1)
+        mask = np.zeros(self.g**self.dim, dtype=bool)
+        rng_k = range(-self.k, self.k + 1)
+        for off in itertools.product(rng_k, repeat=self.dim):
+            c = cells + np.array(off)[:, None]
+            if self.toroidal:
+                c %= self.g
+            else:
+                ok = ((c >= 0) & (c < self.g)).all(axis=0)
+                c = c[:, ok]
+            mask[self.interior_id(c)] = True
+        return mask
+
+    def _points_since(self, before: int) -> np.ndarray:
+        out, seen = [], self.count
+        for block in reversed(self.points):
+            if seen <= before:
+                break
+            out.append(block[max(0, before - (seen - len(block))):])
+            seen -= len(block)
+        return np.concatenate(out[::-1])
+
+    def _clamp(self, x: np.ndarray) -> np.ndarray:
+        """Darts at their final value (<= ONE_MINUS_EPSILON), so distances are checked on what is returned."""
+        return np.minimum(x, ONE_MINUS_EPSILON, out=x)
+
+    def result(self) -> np.ndarray:
+        return np.concatenate(self.points) if self.points else np.zeros((0, self.dim))
 
 
 def dart_failure_limit(n: int | None) -> int:
@@ -216,26 +399,33 @@ def _dart_throwing(n, dim, radius, rng, toroidal):
     accepted = np.zeros((0, dim))
     failures = 0
     batch = 256
+    r2 = radius * radius
     while (n is None or len(accepted) < n) and failures < limit:
-        cand = rng.random((batch, dim))
+        cand = np.minimum(rng.random((batch, dim)), ONE_MINUS_EPSILON)
         if len(accepted):
             tree = cKDTree(accepted, boxsize=1.0 if toroidal else None)
-            dist, _ = tree.query(cand, k=1, distance_upper_bound=radius)
-            cand = cand[dist >= radius]
+            dist, _ = tree.query(cand, k=1)
+            safe = dist > radius * (1 + 1e-9)
+            near = np.flatnonzero(~safe & (dist >= radius * (1 - 1e-9)))  # decided by the exact formula
+            for i in near:
+                safe[i] = not _any_closer(cand[i], accepted, r2, toroidal)
+            cand = cand[safe]
         kept = []
-        if len(cand):
-            pairs = cKDTree(cand, boxsize=1.0 if toroidal else None).query_pairs(radius, output_type="ndarray")
-            blocked = np.zeros(len(cand), dtype=bool)
-            partners = [[] for _ in range(len(cand))]
-            for i, j in pairs:
-                partners[max(i, j)].append(min(i, j))
-            for i in range(len(cand)):
-                if not any(not blocked[j] for j in partners[i]):
-                    kept.append(i)
-                else:
-                    blocked[i] = True
-        failures = failures + batch if not kept else failures + batch - len(kept)
+        for i in range(len(cand)):  # sequential within the batch
+            if not kept or not _any_closer(cand[i], cand[kept], r2, toroidal):
+                kept.append(i)
+                if n is not None and len(accepted) + len(kept) >= n:
+                    break
+        failures = failures + batch if not kept else 0
         if kept:
-            failures = 0
             accepted = np.concatenate([accepted, cand[kept]])
     return accepted
+
+
+def _any_closer(p: np.ndarray, others: np.ndarray, r2: float, toroidal: bool) -> bool:
+    if len(others) == 0:
+        return False
+    d = np.abs(others - p)
+    if toroidal:
+        d = np.minimum(d, 1.0 - d)
+    return bool(((d * d).sum(axis=1) < r2).any())
