@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
+import os
 import sys
 from pathlib import Path
 
@@ -43,18 +45,61 @@ def script_argv() -> list[str]:
     return argv[1:]
 
 
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def _os_error_text(exc: OSError) -> str:
+    what = exc.strerror or type(exc).__name__
+    if exc.filename is not None:
+        return f"{exc.filename}: {what}"
+    return str(exc) or what
+
+
 def run(main, arg_parser: argparse.ArgumentParser) -> None:
+    """Run main(args): bad input (ValueError, UsageError, any OSError, MemoryError) is one line on
+    stderr and exit 2; Ctrl-C says what was kept and exits 130; nothing prints a traceback
+    (an unexpected error is one line and exit 1; SAMPLING_LAB_DEBUG=1 re-raises it)."""
     args = arg_parser.parse_args(script_argv())
+    prog = arg_parser.prog
     try:
         code = main(args)
-    except (ValueError, UsageError, FileNotFoundError, PermissionError) as exc:
-        sys.stderr.write(f"{arg_parser.prog}: error: {exc}\n")
-        sys.stdout.flush()
-        raise SystemExit(2) from None
-    except KeyboardInterrupt:
-        sys.stderr.write(f"{arg_parser.prog}: interrupted; finished work is kept\n")
-        raise SystemExit(130) from None
+    except (ValueError, UsageError) as exc:
+        _fail(prog, f"error: {_one_line(exc)}", 2)
+    except OSError as exc:
+        _fail(prog, f"error: {_one_line(_os_error_text(exc))}", 2)
+    except MemoryError:
+        _fail(prog, "error: out of memory; use smaller sizes or counts", 2)
+    except KeyboardInterrupt as exc:
+        kept = _one_line(exc) or "files already written are complete; nothing partial was kept"
+        _fail(prog, f"interrupted; {kept}", 130)
+    except Exception as exc:  # noqa: BLE001  (never a traceback on the user's screen)
+        if os.environ.get("SAMPLING_LAB_DEBUG"):
+            raise
+        _fail(prog, f"internal error: {type(exc).__name__}: {_one_line(exc)[:300]} "
+                    "(SAMPLING_LAB_DEBUG=1 shows the traceback)", 1)
     raise SystemExit(code or 0)
+
+
+def _fail(prog: str, message: str, code: int):
+    sys.stdout.flush()
+    sys.stderr.write(f"\n{prog}: {message}\n" if _progress_open() else f"{prog}: {message}\n")
+    sys.stderr.flush()
+    raise SystemExit(code) from None
+
+
+_PROGRESS = {"open": False}
+
+
+def progress_write(text: str) -> None:
+    """A progress line (\\r-updated); errors after it start on a fresh line."""
+    sys.stderr.write(text)
+    sys.stderr.flush()
+    _PROGRESS["open"] = not text.endswith("\n")
+
+
+def _progress_open() -> bool:
+    return _PROGRESS["open"]
 
 
 def print_json(obj) -> None:
@@ -91,9 +136,77 @@ def parse_params(items: list[str] | None) -> dict:
 
 def parse_int_list(text: str, name: str) -> list[int]:
     try:
-        values = [int(v) for v in text.split(",") if v.strip()]
+        values = [int(v) for v in parse_list(text, name)]
     except ValueError:
         raise UsageError(f"{name} expects comma-separated integers, got {text!r}") from None
-    if not values:
-        raise UsageError(f"{name} needs at least one value")
     return values
+
+
+MAX_LIST = 64
+
+
+def parse_list(text: str, name: str) -> list[str]:
+    """Comma-separated names, none empty, no repeats, at most MAX_LIST."""
+    values = [v.strip() for v in str(text).split(",")]
+    if not text or any(not v for v in values):
+        raise UsageError(f"{name} expects comma-separated names without empty entries, got {text!r}")
+    if len(set(values)) != len(values):
+        raise UsageError(f"{name}: {text!r} repeats a value")
+    if len(values) > MAX_LIST:
+        raise UsageError(f"{name}: at most {MAX_LIST} values, got {len(values)}")
+    return values
+
+
+def check_int(value, name: str, lo: int, hi: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        raise UsageError(f"{name}: must be an integer in [{lo}, {hi}], got {value!r}")
+    return value
+
+
+def check_float(value, name: str, lo: float, hi: float, *, open_low: bool = False) -> float:
+    ok = isinstance(value, (int, float)) and math.isfinite(value) and value <= hi and (
+        value > lo if open_low else value >= lo)
+    if not ok:
+        raise UsageError(f"{name}: must be a number in {'(' if open_low else '['}{lo:g}, {hi:g}], got {value!r}")
+    return float(value)
+
+
+def parse_resolution(text: str | None, name: str = "--resolution"):
+    """'WxH' -> (W, H), each side in [1, 8192]; None for None/empty."""
+    if not text:
+        return None
+    from addon.core.render_job import MAX_SIDE
+
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise UsageError(f"{name} expects WxH (e.g. 96x64), got {text!r}") from None
+    if not (1 <= w <= MAX_SIDE and 1 <= h <= MAX_SIDE):
+        raise UsageError(f"{name}: each side must be in [1, {MAX_SIDE}], got {text}")
+    return w, h
+
+
+def out_dir(path, name: str = "--out") -> Path:
+    from addon.core.run_folder import check_out_dir
+
+    return check_out_dir(Path(path), name)
+
+
+def out_file(path, suffixes: tuple[str, ...], name: str = "--out") -> Path:
+    from addon.core.run_folder import check_out_file
+
+    return check_out_file(Path(path), suffixes, name)
+
+
+def in_file(path, suffixes: tuple[str, ...], name: str) -> Path:
+    """An existing readable file with one of the suffixes."""
+    path = Path(path)
+    if path.suffix not in suffixes:
+        raise UsageError(f"{name}: must end in {' or '.join(suffixes)}, got {path.name}")
+    if not path.exists():
+        raise UsageError(f"{name}: no such file {path}")
+    if not path.is_file():
+        raise UsageError(f"{name}: {path} is not a file")
+    if not os.access(path, os.R_OK):
+        raise UsageError(f"{name}: {path} is not readable")
+    return path

@@ -12,18 +12,35 @@ import numpy as np
 
 from addon.core.analysis import analyze
 
+MAX_POINTS = 20_000  # the L2-star discrepancy is O(N^2 d): 4e8 pair products at this size
+
+
+def load_points(path: Path) -> np.ndarray:
+    try:
+        if path.suffix == ".npy":
+            points = np.load(path, allow_pickle=False)
+        else:
+            points = np.loadtxt(path, delimiter=",", ndmin=2)
+    except (ValueError, OSError, EOFError) as exc:
+        reason = " ".join(str(exc).split())[:160]
+        raise _cli.UsageError(f"FILE: {path} is not a readable {path.suffix} point set ({reason})") from None
+    if points.dtype.kind not in "fiu" or points.ndim != 2 or points.shape[0] < 1 or not 1 <= points.shape[1] <= 64:
+        raise _cli.UsageError(f"FILE: {path} must hold a numeric (N, dim) array with N >= 1 and dim in [1, 64], "
+                              f"got {points.dtype} {points.shape}")
+    if len(points) > MAX_POINTS:
+        raise _cli.UsageError(f"FILE: {path} has {len(points)} points; the O(N^2) L2-star discrepancy allows "
+                              f"N <= {MAX_POINTS} ({len(points) ** 2 * points.shape[1]:.1e} pair products asked)")
+    return points.astype(np.float64)
+
 
 def main(args) -> int:
-    path = Path(args.file)
-    if not path.is_file():
-        raise _cli.UsageError(f"FILE: no such file {path}")
-    if path.suffix == ".npy":
-        points = np.load(path)
-    elif path.suffix == ".csv":
-        points = np.loadtxt(path, delimiter=",", ndmin=2)
-    else:
-        raise _cli.UsageError(f"FILE: must end in .npy or .csv, got {path.name}")
-    _cli.print_json(analyze(points, toroidal=args.toroidal))
+    path = _cli.in_file(args.file, (".npy", ".csv"), "FILE")
+    points = load_points(path)
+    try:
+        result = analyze(points, toroidal=args.toroidal)
+    except ValueError as exc:
+        raise _cli.UsageError(f"FILE: {path}: {exc}") from None
+    _cli.print_json(result)
     return 0
 
 

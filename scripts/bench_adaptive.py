@@ -9,14 +9,10 @@ import _cli
 
 
 def reference(twin, spec):
-    from addon.core.render_job import RenderSpec, finish, run_render
+    from addon.blender.reference import reference_for
 
-    exact = twin.box_integral()
-    if exact is not None:
-        return exact, "exact box integral"
-    run = RenderSpec(scene=spec.name, method="jitter", spp=4096, mode="shift", seed=99, width=spec.width,
-                     height=spec.height)
-    return finish(run_render(run, twin))["image"], "jitter 4096 spp"
+    image, how = reference_for(spec, twin)
+    return image, how["kind"]
 
 
 def compare(scene: str, spp: int, seed: int = 0) -> dict:
@@ -40,6 +36,7 @@ def compare(scene: str, spp: int, seed: int = 0) -> dict:
 
 
 def main(args) -> int:
+    _cli.check_int(args.spp, "--spp", 1, 1024)
     _cli.print_json([compare(s, args.spp) for s in ("edge", "checkerboard", "zone_plate")])
     return 0
 

@@ -7,63 +7,75 @@
 from __future__ import annotations
 
 import argparse
-import hashlib
-import sys
 from pathlib import Path
 
 import _cli
 
+MAX_MAGNIFY = 32
+MAX_BOARD_SIDE = 16384
+
 
 def progress(state) -> None:
-    sys.stderr.write(f"\r  pass {state['pass']}/{state['passes']}  ETA {state['eta_s']:.1f} s   ")
-    sys.stderr.flush()
+    _cli.progress_write(f"\r  pass {state['pass']}/{state['passes']}  ETA {state['eta_s']:.1f} s   ")
 
 
-def scene_key(spec) -> str:
-    from addon.core.scene_spec import scenes_dir
-
-    path = scenes_dir() / f"{spec.name}.toml"
-    source = path.read_bytes() if path.is_file() else b""
-    return hashlib.sha256(source + repr(spec.resolution).encode()).hexdigest()
-
-
-def make_reference(spec, evaluator_kind, evaluator, out, reference_spp):
+def make_reference(spec, evaluator, out, reference_spp):
+    """The one reference_for of the add-on, written into the results folder."""
+    from addon.blender.reference import reference_for
     from addon.core.comparison import write_reference
-    from addon.core.render_job import RenderSpec, finish, run_render
 
-    if evaluator_kind == "twin":
-        exact = evaluator.box_integral()
-        if exact is not None:
-            how = {"kind": "exact_box_integral"}
-            write_reference(out, exact, how)
-            return exact
-        run = RenderSpec(scene=spec.name, method="jitter", spp=4096, mode="shift", seed=12345, width=spec.width,
-                         height=spec.height)
-        image = finish(run_render(run, evaluator))["image"]
-        write_reference(out, image, {"kind": "twin_jitter_4096"})
-        return image
-    from addon.blender.reference import native_reference
-
-    image, how = native_reference(evaluator, scene_key(spec), reference_spp)
+    image, how = reference_for(spec, evaluator, spp=reference_spp)
     write_reference(out, image, how)
     return image
+
+
+def check_args(args, pairs=None) -> list[str]:
+    """Every argument checked before any work: one line naming the bad one."""
+    from addon.core.comparison import check_plan
+    from addon.core.registry import check_seed
+    from addon.core.render_job import MAX_SPP, RenderSpec
+    from addon.core.scene_spec import load_scene
+
+    scenes = _cli.parse_list(args.scene, "--scene")
+    methods = _cli.parse_list(args.methods, "--methods")
+    spps = _cli.parse_int_list(args.spp, "--spp")
+    if len(scenes) > 1 and len(spps) != 1:
+        raise _cli.UsageError("--spp: with several scenes the rows are scenes; give one spp value")
+    check_plan(methods if pairs is None else sorted({m for m, _ in pairs}),
+               spps if pairs is None else sorted({k for _, k in pairs}))
+    _cli.check_int(args.reference_spp, "--reference-spp", 1, MAX_SPP)
+    check_seed(args.seed)
+    res = _cli.parse_resolution(args.resolution)
+    for name in scenes:
+        spec = load_scene(name)
+        w, h = res or spec.resolution
+        RenderSpec(scene=name, method=methods[0], spp=max(spps), width=w, height=h).validate()
+        if args.magnify is not None:
+            _cli.check_int(args.magnify, "--magnify", 1, MAX_MAGNIFY)
+            side = max(w, h) * args.magnify
+            if side > MAX_BOARD_SIDE:
+                raise _cli.UsageError(f"--magnify: {args.magnify}x makes {w}x{h} tiles {side} px wide; "
+                                      f"the limit is {MAX_BOARD_SIDE} px")
+    return scenes
 
 
 def run(args, pairs=None):
     """Shared by compare.py and demo.py: renders, reference, board, export. Several scenes
     (--scene a,b) make a board whose rows are the scenes, at one spp."""
-    scenes = [s for s in args.scene.split(",") if s]
-    if len(scenes) > 1:
-        return run_scenes(args, scenes)
-    return run_scene(args, pairs)
+    from addon.core.run_folder import out_lock
+
+    scenes = check_args(args, pairs)
+    out = _cli.out_dir(args.out)
+    with out_lock(out):
+        if len(scenes) > 1:
+            return run_scenes(args, scenes)
+        return run_scene(args, pairs)
 
 
 def run_scenes(args, scenes):
     from addon.core.comparison import write_scenes_layout
 
     spps = _cli.parse_int_list(args.spp, "--spp")
-    if len(spps) != 1:
-        raise _cli.UsageError("--spp: with several scenes the rows are scenes; give one spp value")
     out = Path(args.out)
     records, no_board = [], args.no_board
     args.no_board = True
@@ -71,7 +83,7 @@ def run_scenes(args, scenes):
         sub = argparse.Namespace(**dict(vars(args), scene=scene, out=str(out / scene)))
         records += run_scene(sub)
     args.no_board = no_board
-    write_scenes_layout(out, scenes, [m for m in args.methods.split(",") if m], spps[0])
+    write_scenes_layout(out, scenes, _cli.parse_list(args.methods, "--methods"), spps[0])
     export(args, out)
     return records
 
@@ -92,13 +104,10 @@ def run_scene(args, pairs=None):
 
     spec = load_scene(args.scene)
     if args.resolution:
-        from render import parse_resolution
-
-        spec.resolution = parse_resolution(args.resolution)
-    methods = [m for m in args.methods.split(",") if m]
+        spec.resolution = _cli.parse_resolution(args.resolution)
+    methods = _cli.parse_list(args.methods, "--methods")
     spps = _cli.parse_int_list(args.spp, "--spp")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = _cli.out_dir(args.out)
     if args.evaluator == "twin":
         from addon.core.twins import TwinEvaluator
 
@@ -110,22 +119,18 @@ def run_scene(args, pairs=None):
 
         scene = build_scene(spec)
         evaluator = CyclesEvaluator(scene)
-    from addon.core.comparison import check_plan
-
-    check_plan(methods if pairs is None else sorted({m for m, _ in pairs}),
-               spps if pairs is None else sorted({k for _, k in pairs}))
     records = []
     with evaluator:
-        reference = make_reference(spec, args.evaluator, evaluator, out, args.reference_spp)
-        for record in run_comparison(spec.name, methods, spps, out, evaluator, reference, mode=args.mode,
+        reference = make_reference(spec, evaluator, out, args.reference_spp)
+        for record in run_comparison(spec.source or spec.name, methods, spps, out, evaluator, reference, mode=args.mode,
                                      filter_name=args.filter, seed=args.seed, width=spec.width, height=spec.height,
                                      pairs=pairs, progress=None if args.quiet else progress):
             records.append(record)
             if not args.quiet:
                 e = record["errors"]
-                sys.stderr.write(f"\r  {record['spec']['method']:>15} {record['spec']['spp']:>5} spp  "
-                                 f"RMSE {e['rmse']:.4f}  dE {e['delta_e_mean']:.2f}  "
-                                 f"{record['timing_s']['total']:.2f} s\n")
+                _cli.progress_write(f"\r  {record['spec']['method']:>15} {record['spec']['spp']:>5} spp  "
+                                    f"RMSE {e['rmse']:.4f}  dE {e['delta_e_mean']:.2f}  "
+                                    f"{record['timing_s']['total']:.2f} s\n")
     export(args, out)
     return records
 

@@ -6,12 +6,18 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import _cli
 import numpy as np
 
+from addon.core.exr_io import atomic_write
 from addon.core.registry import METHODS, generate
+
+MAX_CSV_VALUES = 20_000_000
+
+
+def _save_npy(path, points):
+    with open(path, "wb") as f:
+        np.save(f, points)
 
 
 def main(args) -> int:
@@ -20,15 +26,15 @@ def main(args) -> int:
         return 0
     if not args.method or not args.out:
         raise _cli.UsageError("METHOD and --out are required unless --list is given")
-    out = Path(args.out)
-    if out.suffix not in (".npy", ".csv"):
-        raise _cli.UsageError(f"--out: must end in .npy or .csv, got {out.name}")
+    out = _cli.out_file(args.out, (".npy", ".csv"))
+    if args.n is not None and args.out.endswith(".csv") and args.n * args.dim > MAX_CSV_VALUES:
+        raise _cli.UsageError(f"--n: {args.n} x {args.dim} values is too many for .csv (limit {MAX_CSV_VALUES:.0e}); "
+                              "write .npy")
     points = generate(args.method, args.n, dim=args.dim, seed=args.seed, **_cli.parse_params(args.param))
-    out.parent.mkdir(parents=True, exist_ok=True)
     if out.suffix == ".npy":
-        np.save(out, points)
+        atomic_write(out, lambda tmp: _save_npy(tmp, points))
     else:
-        np.savetxt(out, points, delimiter=",", fmt="%.17g")
+        atomic_write(out, lambda tmp: np.savetxt(tmp, points, delimiter=",", fmt="%.17g"))
     print(f"{len(points)} points -> {out}")
     return 0
 

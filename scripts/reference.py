@@ -1,6 +1,7 @@
-"""Make (or read from the cache) a reference image of a scene: Cycles' own BOX render at many
-samples, cached by scene file, resolution, spp, frame and Blender version; or with
---evaluator twin the exact box integral where the twin has one.
+"""Make (or read from the cache) a reference image of a scene through the add-on's one
+reference_for: Cycles' own BOX render at many samples, cached by the scene file's content,
+resolution, spp, seed, frame and Blender version; with --evaluator twin the exact box integral
+where the twin has one, else a cached twin jitter render.
 
   .venv/bin/python scripts/reference.py --scene checkerboard --spp 4096 --out out/ref.exr
 """
@@ -8,42 +9,35 @@ samples, cached by scene file, resolution, spp, frame and Blender version; or wi
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import _cli
 
 
 def main(args) -> int:
-    from compare import scene_key
-    from render import parse_resolution
-
     from addon.core.exr_io import write_exr
+    from addon.core.render_job import MAX_SPP
     from addon.core.scene_spec import load_scene
 
     spec = load_scene(args.scene)
     if args.resolution:
-        spec.resolution = parse_resolution(args.resolution)
-    if not 1 <= args.spp <= 1 << 20:
-        raise _cli.UsageError(f"--spp: must be in [1, {1 << 20}], got {args.spp}")
-    out = Path(args.out)
-    if out.suffix != ".exr":
-        raise _cli.UsageError(f"--out: must end in .exr, got {out.name}")
+        spec.resolution = _cli.parse_resolution(args.resolution)
+    _cli.check_int(args.spp, "--spp", 1, MAX_SPP)
+    out = _cli.out_file(args.out, (".exr",))
+    from addon.blender.reference import reference_for
+
     if args.evaluator == "twin":
         from addon.core.twins import TwinEvaluator
 
-        image = TwinEvaluator(spec).box_integral()
-        if image is None:
-            raise _cli.UsageError(f"--evaluator twin: {spec.name} has no exact box integral; use cycles")
-        how = {"kind": "exact_box_integral"}
+        with TwinEvaluator(spec) as ev:
+            image, how = reference_for(spec, ev, spp=args.spp)
     else:
         from addon.blender.evaluator import CyclesEvaluator
-        from addon.blender.reference import native_reference
         from addon.blender.scene_builder import build_scene
 
         with CyclesEvaluator(build_scene(spec)) as ev:
-            image, how = native_reference(ev, scene_key(spec), args.spp)
-    write_exr(out, image, {"sampling_lab_reference": json.dumps(how)})
-    print(json.dumps(dict(how, out=str(out))))
+            image, how = reference_for(spec, ev, spp=args.spp)
+    write_exr(out, image, {"sampling_lab_reference": json.dumps(how, default=str)})
+    print(json.dumps(dict(how, out=str(out)), default=str))
     return 0
 
 

@@ -21,32 +21,14 @@ from addon.core.render_job import RenderSpec, run_render
 
 
 def parse_resolution(text: str | None):
-    if not text:
-        return None
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise _cli.UsageError(f"--resolution expects WxH (e.g. 96x64), got {text!r}") from None
-    return w, h
-
-
-def check_out_dir(path: Path) -> Path:
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-        probe = path / ".write_test"
-        probe.write_text("")
-        probe.unlink()
-    except OSError as exc:
-        raise _cli.UsageError(f"--out: cannot write to {path} ({exc.strerror})") from None
-    return path
+    return _cli.parse_resolution(text)
 
 
 def progress_bar(state: dict, stream=sys.stderr) -> None:
     k, n = state["pass"], state["passes"]
     filled = int(30 * k / n)
-    stream.write(f"\r[{'#' * filled}{'.' * (30 - filled)}] pass {k}/{n}  "
-                 f"{state['samples_per_s'] / 1e6:.2f} Msamples/s  ETA {state['eta_s']:.1f} s ")
-    stream.flush()
+    _cli.progress_write(f"\r[{'#' * filled}{'.' * (30 - filled)}] pass {k}/{n}  "
+                        f"{state['samples_per_s'] / 1e6:.2f} Msamples/s  ETA {state['eta_s']:.1f} s ")
 
 
 def open_scene(args):
@@ -56,11 +38,14 @@ def open_scene(args):
     if args.scene.endswith(".blend"):
         if args.evaluator == "twin":
             raise _cli.UsageError("--evaluator twin needs a scene name, not a .blend")
-        if not os.path.isfile(args.scene):
-            raise _cli.UsageError(f"--scene: no such file {args.scene}")
+        check_blend(args.scene)
         import bpy
 
-        bpy.ops.wm.open_mainfile(filepath=os.path.abspath(args.scene))
+        try:
+            bpy.ops.wm.open_mainfile(filepath=os.path.abspath(args.scene))
+        except RuntimeError as exc:
+            reason = " ".join(str(exc).split())[:200]
+            raise _cli.UsageError(f"--scene: {args.scene} cannot be opened by Blender ({reason})") from None
         scene = bpy.context.scene
         if scene.camera is None:
             raise _cli.UsageError(f"--scene: {args.scene} has no camera")
@@ -76,6 +61,18 @@ def open_scene(args):
     return build_scene(spec), spec
 
 
+BLEND_MAGIC = (b"BLENDER", b"\x1f\x8b", b"\x28\xb5\x2f\xfd")  # plain, gzip, zstd
+
+
+def check_blend(path: str) -> None:
+    """A .blend at the door: it exists, is readable and starts like a .blend (plain, gzip or zstd)."""
+    _cli.in_file(path, (".blend",), "--scene")
+    with open(path, "rb") as f:
+        head = f.read(8)
+    if not head.startswith(BLEND_MAGIC):
+        raise _cli.UsageError(f"--scene: {path} is not a .blend file (it does not start with a Blender header)")
+
+
 def make_evaluator(args, scene, spec):
     if args.evaluator == "twin":
         from addon.core.twins import TwinEvaluator
@@ -89,26 +86,53 @@ def make_evaluator(args, scene, spec):
 REFINEMENT = ("adaptive", "whitted")
 
 
-def refinement(args, evaluator, width, height, out: Path) -> dict:
+def parse_criteria(text: str) -> dict:
+    """'contrast,gradient:0.5' -> {'contrast': 1.0, 'gradient': 0.5}; weights finite and > 0."""
+    weights = {}
+    for item in _cli.parse_list(text or "contrast", "--criterion"):
+        name, colon, weight = item.partition(":")
+        try:
+            value = float(weight) if colon else 1.0
+        except ValueError:
+            value = float("nan")
+        if not (0.0 < value <= 1e6):
+            raise _cli.UsageError(f"--criterion: the weight of {name.strip()!r} must be a number in (0, 1e6], "
+                                  f"got {weight!r}")
+        weights[name.strip()] = value
+    return weights
+
+
+def refinement_spec(args, width: int, height: int):
+    """The adaptive or Whitted spec, validated before any work."""
+    from addon.core.adaptive import AdaptiveSpec
+    from addon.core.whitted import WhittedSpec
+
+    _cli.check_float(args.threshold, "--threshold", 0.0, 1e6)
+    if args.method == "whitted":
+        return WhittedSpec(args.depth, args.threshold).validate()
+    _cli.check_int(args.budget, "--budget", 0, 1 << 34)
+    _cli.check_int(args.seed, "--seed", 0, (1 << 63) - 1)
+    registry.method(args.base)
+    spec = AdaptiveSpec(base=args.base, initial=args.initial, max_spp=args.max_spp, budget=args.budget,
+                        threshold=args.threshold, criteria=parse_criteria(args.criterion), seed=args.seed)
+    spec.validate(width, height)
+    return spec
+
+
+def refinement(args, spec, evaluator, width, height, out: Path) -> dict:
     """--method adaptive / whitted: only the requested samples are rendered."""
     from addon.core import refinement_outputs
-    from addon.core.adaptive import AdaptiveSpec, adaptive_render, half_spp_image
+    from addon.core.adaptive import adaptive_render, half_spp_image
     from addon.core.exr_io import write_png
     from addon.core.render_job import finish
-    from addon.core.whitted import WhittedSpec, whitted_render
+    from addon.core.whitted import whitted_render
 
     frame = args.frame
     if args.method == "whitted":
-        final = finish(whitted_render(WhittedSpec(args.depth, args.threshold), evaluator, width, height, frame))
+        final = finish(whitted_render(spec, evaluator, width, height, frame))
         spp_map = final["sample_map"]
         stats = {"computed": final["total"], "possible": final["possible"], "per_phase": final["counts"]}
     else:
-        weights = {}
-        for item in (args.criterion or "contrast").split(","):
-            name, _, weight = item.partition(":")
-            weights[name.strip()] = float(weight) if weight else 1.0
-        spec = AdaptiveSpec(base=args.base, initial=args.initial, max_spp=args.max_spp, budget=args.budget,
-                            threshold=args.threshold, criteria=weights, seed=args.seed)
         final = finish(adaptive_render(spec, evaluator, width, height, frame))
         spp_map, stats = final["spp_map"], dict(final["stats"], phases=final["phases"])
         one = np.asarray(evaluator.render_points(*_centres(width, height), frame))[:, :3].reshape(height, width, 3)
@@ -126,17 +150,31 @@ def _centres(width, height):
 
 
 def main(args) -> int:
-    from addon.core.exr_io import write_exr, write_png
+    from addon.core.render_job import MAX_FRAME
+    from addon.core.run_folder import out_lock
 
     if args.method not in REFINEMENT:
         registry.method(args.method)
     else:
         registry.method(args.base)
-    out = Path(args.out)
     res = parse_resolution(args.resolution)
-    if res and not all(1 <= v <= 8192 for v in res):
-        raise _cli.UsageError(f"--resolution: each side must be in [1, 8192], got {args.resolution}")
-    check_out_dir(out)
+    if args.frame is not None:
+        _cli.check_int(args.frame, "--frame", -MAX_FRAME, MAX_FRAME)
+    out = _cli.out_dir(args.out)
+    with out_lock(out):
+        return render_into(args, out, res)
+
+
+def render_into(args, out: Path, res) -> int:
+    from addon.core.render_job import run_identity
+    from addon.core.run_folder import write_run
+
+    if args.scene.endswith(".blend"):
+        check_blend(args.scene)
+    elif args.evaluator == "twin" or args.method not in REFINEMENT:
+        from addon.core.scene_spec import load_scene
+
+        load_scene(args.scene)  # the scene file is checked before Blender starts
     scene, spec = open_scene(args)
     if scene is not None:
         from addon.blender.evaluator import effective_resolution
@@ -151,45 +189,45 @@ def main(args) -> int:
     if args.threshold is None:
         args.threshold = 0.1 if args.method == "whitted" else 1.0
     if args.method in REFINEMENT:
-        (out / "run.json").unlink(missing_ok=True)
+        rspec = refinement_spec(args, width, height)
         t0 = time.perf_counter()
         args.frame = frame
+        (out / "run.json").unlink(missing_ok=True)
         with make_evaluator(args, scene, spec) as evaluator:
-            result = refinement(args, evaluator, width, height, out)
-        write_exr(out / "image.exr", result["image"], {"sampling_lab_method": args.method})
-        write_png(out / "image.png", result["image"])
+            from addon.core.render_job import evaluator_identity
+            from addon.core.scene_spec import content_hash
+
+            identity = {"spec": dict(asdict(rspec), method=args.method, width=width, height=height, frame=frame),
+                        "scene": args.scene, "scene_hash": content_hash(args.scene), **evaluator_identity(evaluator)}
+            result = refinement(args, rspec, evaluator, width, height, out)
         record = {"method": args.method, "scene": args.scene, "stats": result["stats"],
-                  "seconds": time.perf_counter() - t0, "args": {k: v for k, v in vars(args).items()}}
-        (out / "run.json").write_text(json.dumps(record, indent=2, default=str))
+                  "seconds": time.perf_counter() - t0}
+        write_run(out, result["image"], identity, record)
         if not args.quiet:
             print(json.dumps({"out": str(out), "stats": result["stats"]}, default=str))
         return 0
     run = RenderSpec(scene=args.scene, method=args.method, spp=args.spp, mode=args.mode, filter=args.filter,
                      radius=args.radius, seed=args.seed, width=width, height=height, frame=frame,
                      time_samples=args.time_samples, params=_cli.parse_params(args.param)).validate()
-    (out / "run.json").unlink(missing_ok=True)  # run.json marks a complete result
     t0 = time.perf_counter()
     with make_evaluator(args, scene, spec) as evaluator:
+        identity = run_identity(run, evaluator)
+        job = run_render(run, evaluator, checkpoint=out / "checkpoint.npz", resume=args.resume, identity=identity,
+                         restart_hint="rerun without --resume to start over",
+                         continue_hint="rerun with --resume to continue")
+        (out / "run.json").unlink(missing_ok=True)  # run.json marks a complete result
         final = None
-        for state in run_render(run, evaluator, checkpoint=out / "checkpoint.npz", resume=args.resume):
+        for state in job:
             if not args.quiet and not state.get("done"):
                 progress_bar(state)
             final = state
         timing = dict(final["timing"], **{k: v for k, v in evaluator.timing.items()})
     if not args.quiet:
-        sys.stderr.write("\n")
+        _cli.progress_write("\n")
     timing["total"] = time.perf_counter() - t0
-    image = final["image"]
-    attrs = {"sampling_lab_method": run.method, "sampling_lab_spp": run.spp, "sampling_lab_mode": run.mode,
-             "sampling_lab_filter": run.filter, "sampling_lab_seed": run.seed,
-             "sampling_lab_times": json.dumps(timing)}
-    write_exr(out / "image.exr", image, attrs)
-    write_png(out / "image.png", image)
     record = {"spec": asdict(run), "evaluator": args.evaluator, "samples": final["stats"]["samples"],
-              "stats": final["stats"], "timing_s": timing, "files": ["image.exr", "image.png"]}
-    tmp = out / ".run.json.partial"
-    tmp.write_text(json.dumps(record, indent=2))
-    os.replace(tmp, out / "run.json")
+              "stats": final["stats"]}
+    record = write_run(out, final["image"], identity, record, timing)
     (out / "checkpoint.npz").unlink(missing_ok=True)
     if not args.quiet:
         print(json.dumps({"out": str(out), "samples": record["samples"], "timing_s": timing}))

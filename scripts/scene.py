@@ -5,8 +5,6 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import _cli
 
 
@@ -14,10 +12,7 @@ def main(args) -> int:
     from addon.core.scene_spec import load_scene
 
     spec = load_scene(args.name)  # validates the name before Blender starts
-    out = Path(args.out)
-    if out.suffix != ".blend":
-        raise _cli.UsageError(f"--out: must end in .blend, got {out.name}")
-    out.parent.mkdir(parents=True, exist_ok=True)
+    out = _cli.out_file(args.out, (".blend",))
     import bpy
 
     from addon.blender.scene_builder import build_scene

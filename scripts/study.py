@@ -15,7 +15,6 @@ import json
 import os
 import sys
 import time
-from pathlib import Path
 
 import _cli
 
@@ -30,8 +29,7 @@ def progress(done: int, total: int, started: float) -> None:
     rate = done / max(time.perf_counter() - started, 1e-9)
     eta = (total - done) / rate if rate > 0 else float("inf")
     filled = int(30 * done / max(total, 1))
-    sys.stderr.write(f"\r[{'#' * filled}{'.' * (30 - filled)}] {done}/{total} points  ETA {eta:.0f} s ")
-    sys.stderr.flush()
+    _cli.progress_write(f"\r[{'#' * filled}{'.' * (30 - filled)}] {done}/{total} points  ETA {eta:.0f} s ")
 
 
 def run_serial(points, sink, started, total, already):
@@ -67,29 +65,76 @@ def run_dask(points, sink, started, total, already, workers: int, scheduler: str
             cluster.close()
 
 
+def run_points(args, todo, finished, sink_file, total) -> None:
+    def sink(record):
+        finished[record["key"]] = record
+        sink_file.write(json.dumps(record) + "\n")
+        sink_file.flush()
+
+    started = time.perf_counter()
+    if args.workers > 0 or args.scheduler:
+        run_dask(todo, sink, started, total, total - len(todo), args.workers or 2, args.scheduler)
+    else:
+        run_serial(todo, sink, started, total, total - len(todo))
+
+
 def main(args) -> int:
+    from addon.core.run_folder import out_lock
+
+    scenes, methods, spps, resolution = check_args(args)
+    out = _cli.out_dir(args.out)
+    with out_lock(out):
+        return run_study(args, out, scenes, methods, spps, resolution)
+
+
+MAX_SEEDS = 100
+MAX_POINTS = 100_000
+
+
+def max_workers() -> int:
+    return 4 * (os.cpu_count() or 1)
+
+
+def check_args(args):
+    """Every argument checked before any work: one line naming the bad one."""
+    from addon.core.decorrelation import check_mode
+    from addon.core.registry import check_n, method
+    from addon.core.render_job import MAX_SPP, RenderSpec
+    from addon.core.scene_spec import load_scene
+
+    resolution = _cli.parse_resolution(args.resolution)
+    scenes = _cli.parse_list(args.scenes, "--scenes")
+    methods = _cli.parse_list(args.methods, "--methods")
+    spps = _cli.parse_int_list(args.spp, "--spp")
+    for m in methods:
+        method(m)
+    for spp in spps:
+        _cli.check_int(spp, "--spp", 1, MAX_SPP)
+        for m in methods:
+            try:
+                check_n(method(m), spp, 2)
+            except ValueError as exc:
+                raise _cli.UsageError(f"--spp: {spp} is not allowed for {m} ({exc}); drop that value or that "
+                                      "method") from None
+    _cli.check_int(args.seeds, "--seeds", 1, MAX_SEEDS)
+    _cli.check_int(args.workers, "--workers", 0, max_workers())
+    _cli.check_float(args.target, "--target", 0.0, 1e6, open_low=True)
+    check_mode(args.mode)
+    for s in scenes:
+        spec = load_scene(s)
+        w, h = resolution or spec.resolution
+        for m in methods:
+            RenderSpec(scene=s, method=m, spp=max(spps), width=w, height=h).validate()
+    count = len(scenes) * (len(methods) + (args.evaluator == "cycles")) * len(spps) * args.seeds
+    if count > MAX_POINTS:
+        raise _cli.UsageError(f"study: {count} points asked; the limit is {MAX_POINTS}")
+    return scenes, methods, spps, resolution
+
+
+def run_study(args, out, scenes, methods, spps, resolution) -> int:
     from addon.core.study import load_points, plan, write_outputs
     from addon.core.study_plots import write_plots
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    resolution = None
-    if args.resolution:
-        from render import parse_resolution
-
-        resolution = parse_resolution(args.resolution)
-    from addon.core.registry import method
-    from addon.core.scene_spec import load_scene
-
-    scenes = [s for s in args.scenes.split(",") if s]
-    methods = [m for m in args.methods.split(",") if m]
-    for s in scenes:
-        load_scene(s)
-    for m in methods:
-        method(m)
-    spps = _cli.parse_int_list(args.spp, "--spp")
-    if args.seeds < 1:
-        raise _cli.UsageError("--seeds must be >= 1")
     points = plan(scenes, methods, spps, args.seeds, args.evaluator, args.mode, resolution)
     store = out / "points.jsonl"
     finished = {r["key"]: r for r in load_points(store)}
@@ -98,18 +143,12 @@ def main(args) -> int:
     print(f"==> study: {total} points, {total - len(todo)} "
           f"already done, {len(todo)} to run", file=sys.stderr)
 
-    with open(store, "a") as sink_file:
-        def sink(record):
-            finished[record["key"]] = record
-            sink_file.write(json.dumps(record) + "\n")
-            sink_file.flush()
-
-        started = time.perf_counter()
-        if args.workers > 0 or args.scheduler:
-            run_dask(todo, sink, started, total, total - len(todo), args.workers or 2, args.scheduler)
-        else:
-            run_serial(todo, sink, started, total, total - len(todo))
-    sys.stderr.write("\n")
+    try:
+        with open(store, "a") as sink_file:
+            run_points(args, todo, finished, sink_file, total)
+    except KeyboardInterrupt:
+        raise KeyboardInterrupt(f"{len(finished)} finished points are kept in {store}; rerun to continue") from None
+    _cli.progress_write("\n")
     records = [finished[p.key] for p in points]
     summary = write_outputs(records, out, args.target)
     write_plots(records, out)

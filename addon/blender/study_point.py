@@ -12,24 +12,17 @@ from ..core.comparison import mode_for
 from ..core.metrics import error_summary
 from ..core.study import NATIVE, StudyPoint, alias_energy
 
-_REFERENCES: dict = {}
+_REFERENCES: dict = {}  # per process: (identity key) -> image; the disk cache is reference_for's
 
 
-def reference_for(spec, evaluator, kind: str) -> np.ndarray:
-    """Exact box integral where the twin has one, else a cached high-spp estimate."""
-    key = (spec.name, spec.resolution, kind)
+def study_reference(spec, evaluator) -> np.ndarray:
+    """The study's reference: the one reference_for of the add-on (keyed by the scene's content)."""
+    from ..core.cache import identity_key
+    from .reference import reference_for, reference_identity
+
+    key = identity_key(reference_identity(spec, evaluator))
     if key not in _REFERENCES:
-        exact = evaluator.box_integral() if kind == "twin" else None
-        if exact is None and kind == "twin":
-            from ..core.render_job import RenderSpec, finish, run_render
-
-            exact = finish(run_render(RenderSpec(scene=spec.name, method="jitter", spp=4096, mode="shift", seed=987,
-                                                 width=spec.width, height=spec.height), evaluator))["image"]
-        elif exact is None:
-            from .reference import native_reference
-
-            exact, _ = native_reference(evaluator, spec.name + repr(spec.resolution), 4096)
-        _REFERENCES[key] = exact
+        _REFERENCES[key] = reference_for(spec, evaluator)[0]
     return _REFERENCES[key]
 
 
@@ -53,14 +46,15 @@ def run_point(point: StudyPoint) -> dict:
         scene = build_scene(spec)
         evaluator = CyclesEvaluator(scene)
     with evaluator:
-        reference = reference_for(spec, evaluator, point.evaluator)
+        reference = study_reference(spec, evaluator)
         t1 = time.perf_counter()
         if point.method == NATIVE:
             image = evaluator.render_native(point.spp, "BOX", 1.0, seed=point.seed)[..., :3].astype(np.float64)
             timing = {"generation": 0.0, "render": time.perf_counter() - t1, "accumulate": 0.0}
         else:
             mode = mode_for(point.method, point.mode)
-            run = RenderSpec(scene=point.scene, method=point.method, spp=point.spp, mode=mode, seed=point.seed,
+            run = RenderSpec(scene=spec.source or point.scene, method=point.method, spp=point.spp, mode=mode,
+                             seed=point.seed,
                              width=spec.width, height=spec.height, frame=spec.frame)
             final = None
             for final in run_render(run, evaluator):

@@ -4,23 +4,25 @@ Layout of a results folder (what boards and the study read):
   DIR/reference.exr               the reference image (exact box integral or a cached render)
   DIR/reference.json              how the reference was made
   DIR/<method>_<spp>/image.exr    float32 linear, image.png sRGB, run.json (spec, errors, timings)
-A result whose run.json holds the same spec is reused, not rendered again.
+A result whose run.json holds the same identity (spec, scene content hash, evaluator, Blender
+version) is reused, not rendered again; its checkpoint is resumed only if it has that identity.
+One run at a time writes into a results folder (run_folder.out_lock).
 """
 
 from __future__ import annotations
 
 import json
-import os
 import time
 from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 
-from .exr_io import read_exr, write_exr, write_png
+from .exr_io import atomic_write_text, read_exr, write_exr, write_png
 from .metrics import error_summary
 from .registry import METHODS, check_n, method
-from .render_job import RenderSpec, run_render
+from .render_job import RenderSpec, run_identity, run_render
+from .run_folder import out_lock, read_run, write_run
 
 
 def mode_for(method_name: str, mode: str) -> str:
@@ -33,9 +35,9 @@ def result_dir(out: Path, method_name: str, spp: int) -> Path:
 
 
 def write_reference(out: Path, image: np.ndarray, how: dict) -> None:
-    write_exr(Path(out) / "reference.exr", image, {"sampling_lab_reference": json.dumps(how)})
+    write_exr(Path(out) / "reference.exr", image, {"sampling_lab_reference": json.dumps(how, default=str)})
     write_png(Path(out) / "reference.png", image)
-    (Path(out) / "reference.json").write_text(json.dumps(how, indent=2))
+    atomic_write_text(Path(out) / "reference.json", json.dumps(how, indent=2, default=str))
 
 
 def load_reference(out: Path) -> np.ndarray:
@@ -46,6 +48,13 @@ def load_reference(out: Path) -> np.ndarray:
 
 
 def check_plan(methods: list[str], spps: list[int]) -> None:
+    from .render_job import MAX_SPP
+
+    if not methods or not spps:
+        raise ValueError("plan: needs at least one method and one spp value")
+    for spp in spps:
+        if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) or not 1 <= spp <= MAX_SPP:
+            raise ValueError(f"spp: must be an integer in [1, {MAX_SPP}], got {spp!r}")
     for name in methods:
         m = method(name)
         for spp in spps:
@@ -55,16 +64,20 @@ def check_plan(methods: list[str], spps: list[int]) -> None:
 def run_job(spec: RenderSpec, evaluator, folder: Path, reference: np.ndarray, progress=None) -> dict:
     """Render one result (or reuse it), write its files, return its run record."""
     folder.mkdir(parents=True, exist_ok=True)
-    record_path = folder / "run.json"
-    if record_path.is_file():
-        record = json.loads(record_path.read_text())
-        if record.get("spec") == asdict(spec):
-            return record
-    record_path.unlink(missing_ok=True)
+    identity = run_identity(spec, evaluator)
+    record = read_run(folder)
+    if record is not None and record.get("identity") == json.loads(json.dumps(identity, default=str)) \
+            and (folder / "image.exr").is_file():
+        return record
+    checkpoint = folder / "checkpoint.npz"
+    job = run_render(spec, evaluator, checkpoint=checkpoint, resume=True, identity=identity,
+                     restart_hint=f"delete {checkpoint} to start this result over",
+                     continue_hint="rerun the same command to continue")
+    (folder / "run.json").unlink(missing_ok=True)
     before = dict(getattr(evaluator, "timing", {}))
     t0 = time.perf_counter()
     final = None
-    for state in run_render(spec, evaluator, checkpoint=folder / "checkpoint.npz", resume=True):
+    for state in job:
         final = state
         if progress and not state.get("done"):
             progress(state)
@@ -74,16 +87,10 @@ def run_job(spec: RenderSpec, evaluator, folder: Path, reference: np.ndarray, pr
     timing = dict(final["timing"], total=seconds)
     for key, value in getattr(evaluator, "timing", {}).items():
         timing[key] = value - before.get(key, 0.0)
-    write_exr(folder / "image.exr", image, {"sampling_lab_method": spec.method, "sampling_lab_spp": spec.spp,
-                                            "sampling_lab_mode": spec.mode, "sampling_lab_filter": spec.filter,
-                                            "sampling_lab_seed": spec.seed, "sampling_lab_times": json.dumps(timing)})
-    write_png(folder / "image.png", image)
-    record = {"spec": asdict(spec), "label": METHODS[spec.method].label, "samples": final["stats"]["samples"],
-              "stats": final["stats"], "errors": errors, "timing_s": timing}
-    tmp = folder / ".run.json.partial"
-    tmp.write_text(json.dumps(record, indent=2))
-    os.replace(tmp, record_path)
-    (folder / "checkpoint.npz").unlink(missing_ok=True)
+    record = {"spec": asdict(spec), "evaluator": identity["evaluator"], "label": METHODS[spec.method].label,
+              "samples": final["stats"]["samples"], "stats": final["stats"], "errors": errors}
+    record = write_run(folder, image, identity, record, timing)
+    checkpoint.unlink(missing_ok=True)
     return record
 
 
@@ -95,14 +102,20 @@ def run_comparison(scene: str, methods: list[str], spps: list[int], out: Path, e
     check_plan(sorted({m for m, _ in plan}), sorted({k for _, k in plan}))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    layout = {"scene": scene, "columns": list(dict.fromkeys(m for m, _ in plan)),
+    specs = [RenderSpec(scene=scene, method=name, spp=spp, mode=mode_for(name, mode), filter=filter_name,
+                        seed=seed, width=width, height=height).validate() for name, spp in plan]
+    with out_lock(out):
+        yield from _run_plan(scene, plan, specs, out, evaluator, reference, pairs, progress)
+
+
+def _run_plan(scene, plan, specs, out, evaluator, reference, pairs, progress):
+    label = Path(scene).stem if str(scene).endswith(".toml") else scene
+    layout = {"scene": label, "columns": list(dict.fromkeys(m for m, _ in plan)),
               "rows": list(dict.fromkeys(k for _, k in plan)), "results": [f"{m}_{k}" for m, k in plan],
               # A full methods x spp product is a grid; a hand-picked list is laid out in reading order.
               "arrangement": "sequence" if pairs else "grid"}
-    (out / "board.json").write_text(json.dumps(layout, indent=2))
-    for name, spp in plan:
-        spec = RenderSpec(scene=scene, method=name, spp=spp, mode=mode_for(name, mode), filter=filter_name,
-                          seed=seed, width=width, height=height).validate()
+    atomic_write_text(out / "board.json", json.dumps(layout, indent=2))
+    for (name, spp), spec in zip(plan, specs):
         yield run_job(spec, evaluator, result_dir(out, name, spp), reference, progress)
 
 
@@ -110,7 +123,7 @@ def write_scenes_layout(out: Path, scenes: list[str], methods: list[str], spp: i
     """A board whose rows are scenes (each in DIR/<scene>/) and whose columns are methods."""
     layout = {"scene": ", ".join(scenes), "columns": methods, "rows": scenes, "arrangement": "scenes",
               "results": [f"{s}/{m}_{spp}" for s in scenes for m in methods]}
-    (Path(out) / "board.json").write_text(json.dumps(layout, indent=2))
+    atomic_write_text(Path(out) / "board.json", json.dumps(layout, indent=2))
 
 
 def load_results(out: Path) -> tuple[dict, list[dict]]:

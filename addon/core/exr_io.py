@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
 
@@ -44,14 +45,18 @@ def read_exr(path) -> tuple[np.ndarray, dict]:
     """(H, W, C) float array (rows top-down) and the header."""
     import OpenEXR
 
-    with OpenEXR.File(str(path)) as f:
-        channels = f.channels()
-        header = dict(f.header())
-        for key in ("RGBA", "RGB"):
-            if key in channels:
-                return channels[key].pixels.copy(), header
-        first = next(iter(channels.values()))
-        return first.pixels.copy(), header
+    try:
+        with OpenEXR.File(str(path)) as f:
+            channels = f.channels()
+            header = dict(f.header())
+            for key in ("RGBA", "RGB"):
+                if key in channels:
+                    return channels[key].pixels.copy(), header
+            first = next(iter(channels.values()))
+            return first.pixels.copy(), header
+    except Exception as exc:  # noqa: BLE001  (OpenEXR raises bare RuntimeError/Exception on bad files)
+        raise ValueError(f"{path}: not a readable EXR file ({str(exc).splitlines()[0] if str(exc) else exc!r})"
+                         ) from None
 
 
 def read_exr_planes(path) -> dict[str, np.ndarray]:
@@ -79,8 +84,24 @@ def write_png(path, rgb_linear: np.ndarray | None = None, *, srgb8: np.ndarray |
 
 
 def _atomic_write(path, writer) -> None:
+    """writer(tmp) writes a private temporary beside path, renamed into place only when complete:
+    a reader never sees half a file, and a failed or interrupted write leaves no temporary."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.partial{path.suffix}")
-    writer(str(tmp))
-    os.replace(tmp, path)
+    tmp = path.with_name(f".{path.stem}.{os.getpid()}.partial{path.suffix}")
+    try:
+        writer(str(tmp))
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
+
+
+def atomic_write(path, writer) -> None:
+    """Public form of the atomic write: writer(tmp_path_str)."""
+    _atomic_write(path, writer)
+
+
+def atomic_write_text(path, text: str) -> None:
+    _atomic_write(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))

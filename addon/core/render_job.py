@@ -1,15 +1,27 @@
 """One render run as a job: positions -> evaluator -> accumulator -> image, with checkpoints.
 
 run_render(...) is a generator yielding Progress (pass k of K, samples/s, ETA), then a RenderResult; the UI
-drives it from a modal timer, scripts and tests with a plain loop. A checkpoint (running
-sums, next pass, the run spec) is written atomically every few seconds; resuming from it
-gives a bit-identical image because pass positions depend only on the spec's seed.
+drives it from a modal timer, scripts and tests with a plain loop.
+
+Checkpoints. Every SAMPLING_LAB_CHECKPOINT_SECONDS (default 2) the running sums, the next pass
+and the run's identity (run_identity: the spec, the scene file's content hash, the evaluator and
+the Blender version) are written atomically with a sha256 checksum. Batches are sized from the
+measured time per pass so that a checkpoint falls due at pass granularity whatever the batch
+size. Passes are accumulated one at a time in pass order, so the sums do not depend on how the
+passes were batched: resuming a checkpoint gives a bit-identical image. A checkpoint that cannot
+be read, fails its checksum, holds impossible values or belongs to another run is never used: it
+raises CheckpointError naming the file and what differs.
 """
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import json
 import os
+import signal
+import sys
+import threading
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -24,8 +36,31 @@ from .filters import check_filter
 from .registry import check_n, check_params, check_seed, method
 
 CHECKPOINT_SECONDS = float(os.environ.get("SAMPLING_LAB_CHECKPOINT_SECONDS", "2.0"))
+CHECKPOINT_FORMAT = 2
 MAX_SIDE = 8192
 T = TypeVar("T")
+MAX_SPP = 65536
+MAX_FRAME = 1048574  # Blender clamps frames to [-1048574, 1048574]
+MAX_RENDER_BYTES = 2 << 30  # accumulator + one pass of positions and values
+BYTES_PER_PIXEL = 8 * 8 + 8 * 2 + 4 * 4
+MAX_SAMPLES = 1 << 35
+
+
+def checkpoint_seconds() -> float:
+    text = os.environ.get("SAMPLING_LAB_CHECKPOINT_SECONDS")
+    if text is None:
+        return CHECKPOINT_SECONDS
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (0.0 <= value <= 86400.0):
+        raise ValueError(f"SAMPLING_LAB_CHECKPOINT_SECONDS: must be a number in [0, 86400], got {text!r}")
+    return value
+
+
+def _is_int(v) -> bool:
+    return isinstance(v, (int, np.integer)) and not isinstance(v, bool)
 
 
 @dataclass
@@ -45,8 +80,8 @@ class RenderSpec:
 
     def validate(self) -> "RenderSpec":
         m = method(self.method)
-        if not isinstance(self.spp, int) or not 1 <= self.spp <= 65536:
-            raise ValueError(f"spp: must be an integer in [1, 65536], got {self.spp!r}")
+        if not _is_int(self.spp) or not 1 <= self.spp <= MAX_SPP:
+            raise ValueError(f"spp: must be an integer in [1, {MAX_SPP}], got {self.spp!r}")
         check_n(m, self.spp, 2)  # e.g. jitter needs a square spp
         check_mode(self.mode)
         check_filter(self.filter, self.radius)
@@ -54,14 +89,151 @@ class RenderSpec:
         check_params(m, self.params or {})
         for name in ("width", "height"):
             v = getattr(self, name)
-            if not isinstance(v, int) or not 1 <= v <= MAX_SIDE:
+            if not _is_int(v) or not 1 <= v <= MAX_SIDE:
                 raise ValueError(f"resolution: {name} must be an integer in [1, {MAX_SIDE}], got {v!r}")
-        if not isinstance(self.time_samples, int) or not 1 <= self.time_samples <= 1024:
+        need = self.width * self.height * BYTES_PER_PIXEL
+        if need > MAX_RENDER_BYTES:
+            raise ValueError(f"resolution: {self.width}x{self.height} needs about {need / 2**30:.1f} GiB "
+                             f"(accumulator and one pass); the limit is {MAX_RENDER_BYTES / 2**30:.1f} GiB")
+        total = self.width * self.height * self.spp
+        if total > MAX_SAMPLES:
+            raise ValueError(f"spp: {self.width}x{self.height} at {self.spp} spp is {total:.2e} samples; "
+                             f"the limit is {MAX_SAMPLES:.2e}")
+        if not _is_int(self.frame) or not -MAX_FRAME <= self.frame <= MAX_FRAME:
+            raise ValueError(f"frame: must be an integer in [{-MAX_FRAME}, {MAX_FRAME}], got {self.frame!r}")
+        if not _is_int(self.time_samples) or not 1 <= self.time_samples <= 1024:
             raise ValueError(f"time-samples: must be an integer in [1, 1024], got {self.time_samples!r}")
         return self
 
     def key(self) -> str:
         return json.dumps(asdict(self), sort_keys=True)
+
+
+def evaluator_identity(evaluator) -> dict:
+    """{'evaluator': 'cycles' | 'twin' | ..., 'blender': version or None} of an evaluator object."""
+    name = type(evaluator).__name__
+    kind = getattr(evaluator, "kind", None) or {"CyclesEvaluator": "cycles", "TwinEvaluator": "twin"}.get(
+        name, name.lower())
+    blender = None
+    if kind == "cycles":
+        bpy = sys.modules.get("bpy")  # already imported by the Cycles evaluator; the core never imports it
+        blender = getattr(getattr(bpy, "app", None), "version_string", None)
+    return {"evaluator": kind, "blender": blender}
+
+
+def run_identity(spec: RenderSpec, evaluator) -> dict:
+    """What made a run: its spec (method, parameters, spp, mode, filter and radius, seed, resolution,
+    frame, time samples), the scene's content hash, the evaluator and the Blender version."""
+    from .scene_spec import content_hash
+
+    return {"format": CHECKPOINT_FORMAT, "spec": asdict(spec), "scene_hash": content_hash(spec.scene),
+            **evaluator_identity(evaluator)}
+
+
+def _flat(identity: dict) -> dict:
+    out = {}
+    for key, value in identity.items():
+        if isinstance(value, dict):
+            for k, v in value.items():
+                out[k] = v
+        else:
+            out[key] = value
+    return out
+
+
+def identity_differences(old: dict, new: dict) -> str:
+    """'scene file content changed; spp 64 then, 128 now' (empty when they match)."""
+    a, b = _flat(old), _flat(new)
+    parts = []
+    for key in dict.fromkeys([*a, *b]):
+        if a.get(key) != b.get(key):
+            if key == "scene_hash":
+                parts.append("the scene file's content changed")
+            else:
+                parts.append(f"{key} {a.get(key)!r} then, {b.get(key)!r} now")
+    return "; ".join(parts[:4]) + ("; ..." if len(parts) > 4 else "")
+
+
+class CheckpointError(ValueError):
+    """A checkpoint that cannot be used (unreadable, corrupt, edited or of another run)."""
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C during a render: str() says what was kept and how to continue."""
+
+
+def _digest(arrays: dict) -> str:
+    h = hashlib.sha256()
+    for name in sorted(arrays):
+        a = np.ascontiguousarray(arrays[name])
+        h.update(f"{name}|{a.dtype.str}|{a.shape}|".encode())
+        h.update(a.tobytes())
+    return h.hexdigest()
+
+
+def save_checkpoint(path: Path, identity: dict, acc: Accumulator, next_pass: int, timing: dict) -> None:
+    from .exr_io import atomic_write
+
+    arrays = {k: np.asarray(v) for k, v in acc.state().items()}
+    arrays.update(next_pass=np.int64(next_pass), identity=np.str_(json.dumps(identity, sort_keys=True)),
+                  timing=np.str_(json.dumps(timing)))
+    arrays["checksum"] = np.str_(_digest(arrays))
+
+    def write(tmp):
+        with open(tmp, "wb") as f:
+            np.savez(f, **arrays)
+
+    atomic_write(Path(path), write)
+
+
+def load_checkpoint(path: Path, identity: dict, acc: Accumulator, spp: int, restart_hint: str) -> tuple[int, dict]:
+    """Load a checkpoint into acc after every check; returns (next_pass, timing)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            data = {k: z[k] for k in z.files}
+    except Exception:  # noqa: BLE001  (BadZipFile, EOFError, zlib.error, OSError, ValueError, ...)
+        raise CheckpointError(f"checkpoint: {path} is unreadable (empty, truncated or not a checkpoint); "
+                              f"{restart_hint}") from None
+    checksum = str(data.pop("checksum", ""))
+    if not checksum or _digest(data) != checksum:
+        raise CheckpointError(f"checkpoint: {path} fails its checksum (corrupt or edited); {restart_hint}")
+    try:
+        stored = json.loads(str(data["identity"]))
+        timing = json.loads(str(data["timing"]))
+        next_pass = int(data["next_pass"])
+    except (KeyError, ValueError):
+        raise CheckpointError(f"checkpoint: {path} lacks its identity; {restart_hint}") from None
+    want = json.loads(json.dumps(identity, sort_keys=True))
+    if stored != want:
+        raise CheckpointError(f"checkpoint: {path} was made by a different run ({identity_differences(stored, want)})"
+                              f"; {restart_hint}")
+    shapes = {k: v.shape for k, v in acc.state().items() if isinstance(v, np.ndarray)}
+    ok = 1 <= next_pass <= spp and all(k in data and data[k].shape == s for k, s in shapes.items())
+    ok = ok and all(np.isfinite(data[k]).all() for k in shapes) and int(data.get("samples", -1)) >= 0
+    if not ok:
+        raise CheckpointError(f"checkpoint: {path} holds impossible values; {restart_hint}")
+    acc.load(data)
+    return next_pass, timing
+
+
+@contextlib.contextmanager
+def _deferred_sigint():
+    """Ctrl-C sets a flag checked between passes (the sums are never left half-added); only in the
+    main thread and where Python's default handler is installed."""
+    flag = {"hit": False}
+    if threading.current_thread() is not threading.main_thread() or \
+            signal.getsignal(signal.SIGINT) is not signal.default_int_handler:
+        yield flag
+        return
+
+    def handler(signum, frame):
+        flag["hit"] = True
+
+    old = signal.signal(signal.SIGINT, handler)
+    try:
+        yield flag
+    finally:
+        signal.signal(signal.SIGINT, old)
 
 
 def pattern_for(spec: RenderSpec) -> PixelPattern:
@@ -79,67 +251,105 @@ def pass_time(spec: RenderSpec, k: int) -> tuple[int, float]:
     return spec.frame, (slot + u) / spec.time_samples
 
 
-def _save_checkpoint(path: Path, spec: RenderSpec, acc: Accumulator, next_pass: int, timing: dict) -> None:
-    tmp = path.with_name(path.name + ".partial.npz")
-    state = acc.state()
-    np.savez(tmp, spec=spec.key(), next_pass=next_pass, timing=json.dumps(timing), **state)
-    os.replace(tmp, path)
-
-
 def run_render(spec: RenderSpec, evaluator: Evaluator, checkpoint: Path | None = None, resume: bool = False,
-               batch: int | None = None):
-    """Yield Progress items; the last item is a RenderResult (image, stats, timing)."""
+               batch: int | None = None, *, identity: dict | None = None, restart_hint: str | None = None,
+               continue_hint: str = "resume to continue"):
+    """A generator of progress dicts; the last one has 'image' (H, W, 3 float64), 'stats', 'timing' and
+    'identity'. The spec, the environment and any checkpoint are checked here, before the generator
+    is returned: a bad spec or an unusable checkpoint raises at the call, before any work."""
     spec.validate()
+    identity = identity or run_identity(spec, evaluator)
+    interval = checkpoint_seconds()
     timing = {"generation": 0.0, "render": 0.0, "accumulate": 0.0}
-    t = time.perf_counter()
-    pattern = pattern_for(spec)
-    timing["generation"] = time.perf_counter() - t
     acc = Accumulator(spec.height, spec.width, 3, spec.filter, spec.radius)
     start = 0
-    if resume and checkpoint is not None and Path(checkpoint).exists():
-        with np.load(checkpoint) as state:
-            if str(state["spec"]) != spec.key():
-                raise ValueError("resume: the checkpoint belongs to a different run spec; remove it or "
-                                 "drop --resume")
-            acc.load(state)
-            start = int(state["next_pass"])
-            timing.update(json.loads(str(state["timing"])))
-    per_batch = batch or evaluator.passes_per_batch()
+    if checkpoint is not None:
+        checkpoint = Path(checkpoint)
+        hint = restart_hint or f"delete {checkpoint} to start over"
+        if resume and checkpoint.exists():
+            start, saved = load_checkpoint(checkpoint, identity, acc, spec.spp, hint)
+            timing.update({k: float(v) for k, v in saved.items() if k in timing})
+        elif not resume:
+            checkpoint.unlink(missing_ok=True)
+    t = time.perf_counter()
+    pattern = pattern_for(spec)
+    timing["generation"] += time.perf_counter() - t
+    max_batch = batch or evaluator.passes_per_batch()
     shared = spec.mode == "shared"
-    last_save = time.perf_counter()
-    began = time.perf_counter()
-    k = start
-    while k < spec.spp:
-        frame, subframe = pass_time(spec, k)
-        # Passes in one batch share a time: stop the batch where the time changes.
-        count = 1 if (shared or spec.time_samples > 1) else min(per_batch, spec.spp - k)
-        in_camera = isinstance(evaluator, InCameraEvaluator) and not shared  # Cycles computes positions itself
-        t = time.perf_counter()
-        needed = acc.needs_offsets or not (in_camera or shared)
-        offsets = pattern.passes(k, k + count) if needed else None
-        timing["generation"] += time.perf_counter() - t
-        t = time.perf_counter()
-        if shared:
-            values = evaluator.render_shared(pattern.table[k], frame, subframe)[None]
-        elif in_camera:
-            values = evaluator.render_pattern(pattern, k, k + count, frame, subframe)
-        else:
-            values = evaluator.render_passes(offsets, frame, subframe)
-        timing["render"] += time.perf_counter() - t
-        t = time.perf_counter()
-        acc.add_passes(offsets, values)
-        timing["accumulate"] += time.perf_counter() - t
-        k += count
-        now = time.perf_counter()
-        if checkpoint is not None and (now - last_save > CHECKPOINT_SECONDS or k == spec.spp):
-            _save_checkpoint(Path(checkpoint), spec, acc, k, timing)
-            last_save = now
-        rate = (k - start) * spec.width * spec.height / max(now - began, 1e-9)
-        eta = (spec.spp - k) * spec.width * spec.height / max(rate, 1e-9)
-        yield Progress(k, spec.spp, rate, eta)
+    in_camera = isinstance(evaluator, InCameraEvaluator) and not shared  # Cycles computes positions itself
+    return _render_loop(spec, evaluator, checkpoint, identity, interval, timing, acc, start, pattern, max_batch,
+                        shared, in_camera, continue_hint)
+
+
+def _render_loop(spec, evaluator, checkpoint, identity, interval, timing, acc, start, pattern, max_batch, shared,
+                 in_camera, continue_hint):
+    last_save = began = time.perf_counter()
+    per_pass = None  # measured seconds per pass, sizes the batches so checkpoints fall due on time
+    k = saved_k = start
+
+    def save():
+        nonlocal saved_k, last_save
+        if checkpoint is not None and k > saved_k:
+            save_checkpoint(checkpoint, identity, acc, k, timing)
+            saved_k, last_save = k, time.perf_counter()
+
+    def kept() -> str:
+        if checkpoint is None or saved_k == 0:
+            return "nothing of this render is kept"
+        return f"passes 1-{saved_k} of {spec.spp} are kept in {checkpoint}; {continue_hint}"
+
+    with _deferred_sigint() as sigint:
+        try:
+            while k < spec.spp:
+                frame, subframe = pass_time(spec, k)
+                if shared or spec.time_samples > 1:  # passes in one batch share a time
+                    count = 1
+                elif checkpoint is None:
+                    count = max_batch
+                elif per_pass is None:
+                    count = 1
+                else:
+                    room = interval - (time.perf_counter() - last_save)
+                    count = int(min(max(room / per_pass, 1), max_batch))
+                count = max(1, min(count, spec.spp - k))
+                t_batch = time.perf_counter()
+                t = t_batch
+                needed = acc.needs_offsets or not (in_camera or shared)
+                offsets = pattern.passes(k, k + count) if needed else None
+                timing["generation"] += time.perf_counter() - t
+                t = time.perf_counter()
+                if shared:
+                    values = evaluator.render_shared(pattern.table[k], frame, subframe)[None]
+                elif in_camera:
+                    values = evaluator.render_pattern(pattern, k, k + count, frame, subframe)
+                else:
+                    values = evaluator.render_passes(offsets, frame, subframe)
+                timing["render"] += time.perf_counter() - t
+                t = time.perf_counter()
+                for i in range(count):  # one pass at a time: the sums do not depend on the batching
+                    acc.add_passes(None if offsets is None else offsets[i:i + 1], values[i:i + 1])
+                timing["accumulate"] += time.perf_counter() - t
+                k += count
+                now = time.perf_counter()
+                per_pass = (now - t_batch) / count
+                if checkpoint is not None and (now - last_save + per_pass > interval or k == spec.spp):
+                    save()
+                if sigint["hit"]:
+                    save()
+                    raise Interrupted(kept())
+                rate = (k - start) * spec.width * spec.height / max(now - began, 1e-9)
+                eta = (spec.spp - k) * spec.width * spec.height / max(rate, 1e-9)
+                yield Progress(k, spec.spp, rate, eta)
+        except GeneratorExit:  # the UI cancelled between passes: keep what is finished
+            save()
+            raise
+        except KeyboardInterrupt as exc:
+            if isinstance(exc, Interrupted):
+                raise
+            raise Interrupted(kept()) from None  # the sums may be mid-pass: only the last checkpoint is kept
     image, stats = acc.image()
     stats["passes"] = spec.spp
-    yield RenderResult(image, stats, timing, spec.spp)
+    yield RenderResult(image, stats, timing, spec.spp, identity)
 
 
 def finish(job: Iterable[T]) -> T:
