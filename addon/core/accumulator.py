@@ -3,6 +3,12 @@
 Memory is O(H W) whatever the spp: each pass adds its samples' weighted values to the
 pixels within the filter radius (wider filters take samples from neighbours).
 
+Support: a sample at offset x from a pixel centre counts for that pixel iff -r <= x < r on both
+axes (half-open, the rule of filters.weight_1d). A sample at in-pixel offset o in [0, 1) thus
+reaches the neighbours dc with o - 0.5 - r < dc <= o - 0.5 + r, i.e. at most ceil(r - 0.5) rings
+on each side, which is what the splat visits; samples on pixel corners and edges follow the
+same rule for every filter and radius (blender_tests/test_audit.py).
+
 Rule for weight sums near zero (negative-lobe filters at low spp): where
 sum h <= CANCELLATION * sum |h| the pixel falls back to sum |h| f / sum |h| (the estimate with
 absolute weights), so there is no division blow-up and no NaN. Pixels that no sample reaches
@@ -31,7 +37,8 @@ class Accumulator:
         self.abs_weight = np.zeros((height, width))
         self.samples = 0
         self.nonfinite = 0
-        self.reach = max(0, math.ceil(self.radius - 0.5))  # neighbour rings a sample can touch
+        # Neighbour rings a sample can touch under the half-open support -r <= x < r (module docstring).
+        self.reach = max(0, math.ceil(self.radius - 0.5))
         # A box of radius 0.5 weighs every sample of its own pixel alike: positions are not needed.
         self.needs_offsets = not (self.filter.name == "box" and self.reach == 0)
 

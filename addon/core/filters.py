@@ -1,4 +1,12 @@
-"""Separable reconstruction filters h(x) h(y), each normalized to integrate to 1 over its support."""
+"""Separable reconstruction filters h(x) h(y), each normalized to integrate to 1 over its support.
+
+Support convention (one rule for weight_1d and the accumulator's splat): the support is the
+half-open interval -r <= x < r, like the pixel [0, 1). x is the sample position minus the pixel
+centre. A sample exactly at x = -r counts, one at x = +r does not. So a box of radius 0.5 is
+exactly the sample's own pixel, a box of radius r with 2r integer covers exactly (2r)^2 pixels
+wherever the sample lies, and a sample on a pixel corner or edge is counted by the same rule for
+every filter and radius.
+"""
 
 from __future__ import annotations
 
@@ -83,9 +91,16 @@ def _norm_1d(name: str, radius: float) -> float:
     return value
 
 
+def inside_support(radius: float, x: np.ndarray) -> np.ndarray:
+    """The half-open support -r <= x < r (see the module docstring)."""
+    return (x >= -radius) & (x < radius)
+
+
 def weight_1d(name: str, radius: float, x: np.ndarray) -> np.ndarray:
-    """h(x) normalized so that its integral over the real line is 1."""
-    return FILTERS[name].shape(np.asarray(x, dtype=np.float64), radius) / _norm_1d(name, radius)
+    """h(x) normalized so that its integral over the real line is 1; 0 outside -r <= x < r."""
+    x = np.asarray(x, dtype=np.float64)
+    h = FILTERS[name].shape(x, radius) / _norm_1d(name, radius)
+    return np.where(inside_support(radius, x), h, 0.0)
 
 
 def weight_2d(name: str, radius: float, dx: np.ndarray, dy: np.ndarray) -> np.ndarray:
