@@ -218,7 +218,10 @@ def test_halton_and_hammersley_are_fraction_radical_inverses(n, dim):
 def test_raw_radical_inverse_is_correctly_rounded_and_may_round_to_one(i, base):
     """The raw function returns the correctly rounded float64 of the exact value, which can be
     1.0 when the exact value lies within half an ulp of 1; generate() clamps below 1."""
-    assert radical_inverse(base, np.array([i], dtype=np.uint64))[0] == float(fraction_radical_inverse(i, base))
+    value = radical_inverse(base, np.array([i], dtype=np.uint64))[0]
+    assert value == float(fraction_radical_inverse(i, base))
+    if i < 2**53:
+        assert value < 1.0
 
 
 def test_raw_radical_inverse_rounds_to_one_and_generate_stays_below():

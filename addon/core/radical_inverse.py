@@ -4,6 +4,12 @@ The reversed digits are summed exactly in uint64 (block lookup tables), then div
 both operands are exact in float64 (< 2^53), so IEEE division rounds the exact rational
 correctly. Indices whose digit count makes b^L exceed 2^53 take an exact Python-int path.
 numpy and scipy have no correctly rounded radical inverse (scipy's is off by up to 3 ulp).
+
+Range: the raw value is the correctly rounded float64 of the exact one, so it is in [0, 1) for
+every n < 2^53, but from 2^53 on an exact value within 2^-54 of 1 rounds to 1.0 (base 2,
+n = 2^54 - 1: exact 1 - 2^-54, returned 1.0). It is not clamped here on purpose: it stays the
+correctly rounded value. Patterns go through registry.generate, which clamps to
+ONE_MINUS_EPSILON (float32-safe, never 1.0).
 """
 
 from __future__ import annotations
@@ -57,6 +63,8 @@ def _block_tables(base: int, total: int, perms: np.ndarray | None) -> list[np.nd
 
 def radical_inverse(base: int, n, perms: np.ndarray | None = None) -> np.ndarray:
     """g_base(n) for an array of non-negative integer indices n < 2**63, float64, correctly rounded.
+
+    Below 1 for n < 2**53; beyond, the correctly rounded value may be 1.0 (module docstring).
 
     perms: optional (D, base) array of digit permutations, one per digit position (scrambling);
     then the infinite tail of permuted zero digits is cut at D = safe_digits(base) digits.
