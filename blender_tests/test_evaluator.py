@@ -139,13 +139,19 @@ def test_jittered_256spp_box_agrees_with_native_box_reference(fresh_blender):
 
 
 def test_every_filter_integrates_to_one_and_keeps_constants():
-    from scipy.integrate import quad
-
+    """The normalization (quad inside filters.py) checked by an independent rule: a midpoint sum on a million
+    cells whose edges include -r, 0 and r (exact for box and tent, ~1e-11 for the smooth ones)."""
     rng = np.random.default_rng(2)
+    cells = 1_000_000
+    for name, f in FILTERS.items():
+        for r in (f.default_radius, 1.25 * f.default_radius):
+            h = 2 * r / cells
+            total = float(weight_1d(name, r, -r + h * (np.arange(cells) + 0.5)).sum() * h)
+            assert abs(total - 1.0) < 1e-9, (name, r, total)
+    assert weight_1d("box", 0.5, np.array(0.0)) == pytest.approx(1.0)  # closed forms: 1 / (2r), 1 / r
+    assert weight_1d("tent", 2.0, np.array(0.0)) == pytest.approx(0.5)
     for name, f in FILTERS.items():
         r = f.default_radius
-        total, _ = quad(lambda x: float(weight_1d(name, r, np.array(x))), -r, r, points=[0.0], limit=200)
-        assert abs(total**2 - 1.0) < 1e-9, name
         acc = Accumulator(9, 7, 3, name)
         for _ in range(4):
             acc.add_pass(rng.random((9, 7, 2)), np.full((9, 7, 3), 0.37))

@@ -128,11 +128,24 @@ def test_best_candidate_exact_argmax_and_prefix():
     assert len(generate("best_candidate", 1, seed=0)) == 1  # first sample with an empty grid
 
 
-def test_best_candidate_table_cached_and_reused():
+def test_best_candidate_table_cached_and_reused(tmp_path, monkeypatch):
+    """A table is written once and then read: a marked file proves that the file, not a new run, serves
+    shorter requests, through cached_table and through generate (n >= CACHE_FROM)."""
+    monkeypatch.setenv("SAMPLING_LAB_CACHE", str(tmp_path))
     t1 = bc.cached_table(200, 2, seed=11)
-    files = list(bc.cache_dir().glob("*.npy"))
-    assert files
-    assert np.array_equal(bc.cached_table(150, 2, seed=11), t1[:150])
+    (path,) = bc.cache_dir().glob("*-200.npy")
+    assert np.array_equal(np.load(path), t1)
+    marked = t1.copy()
+    marked[:, 0] = 0.125  # no best-candidate run makes this: only the cache can return it
+    np.save(path, marked)
+    assert np.array_equal(bc.cached_table(150, 2, seed=11), marked[:150])
+    n = bc.CACHE_FROM + 44
+    fresh = generate("best_candidate", n, seed=12)
+    (path,) = bc.cache_dir().glob(f"*-{n}.npy")
+    marked = fresh.copy()
+    marked[:, 1] = 0.375
+    np.save(path, marked)
+    assert np.array_equal(generate("best_candidate", bc.CACHE_FROM, seed=12), marked[:bc.CACHE_FROM])
 
 
 def test_same_seed_same_bits_other_seed_differs():

@@ -220,7 +220,8 @@ def adaptive_render(spec: AdaptiveSpec, evaluator, width: int, height: int, fram
 
 
 def _positions(pattern: PixelPattern, rows, cols, k) -> np.ndarray:
-    """The k-th point of each pixel's shifted table."""
+    """The k-th point of each pixel's shifted table (a shift-mode pattern: it has both)."""
+    assert pattern.table is not None and pattern.shift is not None
     pts = pattern.table[k, :2] + pattern.shift[rows, cols, :2]
     return np.minimum(pts - np.floor(pts), np.nextafter(1.0, 0.0))
 

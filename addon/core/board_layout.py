@@ -156,7 +156,8 @@ def plan_board(items: list[Item], title: str, *, key: dict | None = None, magnif
         best = None
         col_choices = [None] if fixed else range(1, len(items) + 1)
         for cols in col_choices:
-            cells = {it.key: it.cell for it in items} if fixed else _flow_cells(items, cols)
+            cells = {it.key: it.cell for it in items if it.cell is not None} if cols is None else \
+                _flow_cells(items, cols)
             ncols = 1 + max(c for c, _ in cells.values())
             nrows = 1 + max(r for _, r in cells.values())
             holes = ncols * nrows - len(items)

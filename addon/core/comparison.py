@@ -15,6 +15,7 @@ import json
 import time
 from dataclasses import asdict
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -76,7 +77,7 @@ def run_job(spec: RenderSpec, evaluator, folder: Path, reference: np.ndarray, pr
     (folder / "run.json").unlink(missing_ok=True)
     before = dict(getattr(evaluator, "timing", {}))
     t0 = time.perf_counter()
-    final = None
+    final: Any = None
     for state in job:
         final = state
         if progress and not state.get("done"):

@@ -79,7 +79,12 @@ def srgb_bytes(rgb_linear: np.ndarray) -> np.ndarray:
 def write_png(path, rgb_linear: np.ndarray | None = None, *, srgb8: np.ndarray | None = None) -> None:
     from PIL import Image
 
-    pixels = srgb8 if srgb8 is not None else srgb_bytes(rgb_linear)
+    if srgb8 is not None:
+        pixels = srgb8
+    elif rgb_linear is not None:
+        pixels = srgb_bytes(rgb_linear)
+    else:
+        raise ValueError("write_png: give the linear image or its sRGB bytes")
     _atomic_write(path, lambda tmp: Image.fromarray(pixels).save(tmp, format="PNG"))
 
 

@@ -150,7 +150,8 @@ METHODS: dict[str, Method] = {m.name: m for m in [
            _owen.sobol_owen, params=(Param("shuffle", bool, True, description="scramble the index too "
                                            "(Burley's shuffling: a different Sobol' block per seed)"),),
            progressive=True, max_dim=_owen.MAX_DIM, family="low-discrepancy", many=_owen.sobol_owen_many,
-           at_index=_owen.sobol_owen_at),
+           at_index=_owen.sobol_owen_at,
+           default_mode="independent"),  # per-pixel seeds (Burley): a shift on top would break the nets
     Method("pmj02", "Progressive multi-jittered (0,2)",
            "Christensen, Kensler, Kilpatrick 2018: every prefix of 2^m points is a (0,m,2)-net and "
            "stratified in 1-D (2-D sequence)",
@@ -239,5 +240,6 @@ def generate(name: str, n: int | None, *, dim: int = 2, seed: int = 0, **params)
             points = m.func(n, dim, np.random.default_rng(seed), **values)
         return clamp_unit(np.array(points, dtype=np.float64))
     except MemoryError:
-        raise ValueError(f"n: {name} with n = {n} in {dim}-D needs more memory than is free ({n * dim * 8 / 2**30:.2f} "
+        gib = (n or 0) * dim * 8 / 2**30
+        raise ValueError(f"n: {name} with n = {n} in {dim}-D needs more memory than is free ({gib:.2f} "
                          "GiB for the points alone plus working memory); lower n") from None

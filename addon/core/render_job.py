@@ -44,6 +44,7 @@ MAX_FRAME = 1048574  # Blender clamps frames to [-1048574, 1048574]
 MAX_RENDER_BYTES = 2 << 30  # accumulator + one pass of positions and values
 BYTES_PER_PIXEL = 8 * 8 + 8 * 2 + 4 * 4
 MAX_SAMPLES = 1 << 35
+QUANTUM_SAMPLES = 1 << 18  # batch size (samples) where batches must be fixed: about 0.2 s through Cycles' texture path
 
 
 def checkpoint_seconds() -> float:
@@ -174,10 +175,10 @@ def _digest(arrays: dict) -> str:
 def save_checkpoint(path: Path, identity: dict, acc: Accumulator, next_pass: int, timing: dict) -> None:
     from .exr_io import atomic_write
 
-    arrays = {k: np.asarray(v) for k, v in acc.state().items()}
-    arrays.update(next_pass=np.int64(next_pass), identity=np.str_(json.dumps(identity, sort_keys=True)),
-                  timing=np.str_(json.dumps(timing)))
-    arrays["checksum"] = np.str_(_digest(arrays))
+    arrays: dict[str, np.ndarray] = {k: np.asarray(v) for k, v in acc.state().items()}
+    arrays.update(next_pass=np.asarray(next_pass, dtype=np.int64),
+                  identity=np.asarray(json.dumps(identity, sort_keys=True)), timing=np.asarray(json.dumps(timing)))
+    arrays["checksum"] = np.asarray(_digest(arrays))
 
     def write(tmp):
         with open(tmp, "wb") as f:
@@ -283,6 +284,12 @@ def run_render(spec: RenderSpec, evaluator: Evaluator, checkpoint: Path | None =
 
 def _render_loop(spec, evaluator, checkpoint, identity, interval, timing, acc, start, pattern, max_batch, shared,
                  in_camera, continue_hint):
+    # Values of a pass must not depend on the batch it was rendered in, or a resumed run would differ
+    # in the last bits: true for the twin, Cycles' pattern camera and shared mode; Cycles' texture path
+    # lays a batch out as tiles of one texture, so there batches are a fixed quantum, aligned.
+    batch_invariant = in_camera or shared or getattr(evaluator, "batch_invariant",
+                                                     evaluator_identity(evaluator)["evaluator"] == "twin")
+    quantum = max(1, min(max_batch, QUANTUM_SAMPLES // (spec.width * spec.height)))
     last_save = began = time.perf_counter()
     per_pass = None  # measured seconds per pass, sizes the batches so checkpoints fall due on time
     k = saved_k = start
@@ -306,6 +313,8 @@ def _render_loop(spec, evaluator, checkpoint, identity, interval, timing, acc, s
                     count = 1
                 elif checkpoint is None:
                     count = max_batch
+                elif not batch_invariant:  # fixed, aligned batches: both runs tile every pass alike
+                    count = quantum - k % quantum
                 elif per_pass is None:
                     count = 1
                 else:

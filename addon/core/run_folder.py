@@ -103,7 +103,7 @@ def _lock(f) -> None:
         import msvcrt
 
         f.seek(0)
-        msvcrt.locking(f.fileno(), msvcrt.LK_NBLCK, 1)
+        msvcrt.locking(f.fileno(), msvcrt.LK_NBLCK, 1)  # type: ignore[attr-defined]  # Windows only
 
 
 def _unlock(f) -> None:
@@ -116,7 +116,7 @@ def _unlock(f) -> None:
         import msvcrt
 
         f.seek(0)
-        msvcrt.locking(f.fileno(), msvcrt.LK_UNLCK, 1)
+        msvcrt.locking(f.fileno(), msvcrt.LK_UNLCK, 1)  # type: ignore[attr-defined]  # Windows only
 
 
 def image_attributes(identity: dict, timing: dict | None = None) -> dict:

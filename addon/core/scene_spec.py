@@ -123,7 +123,7 @@ MAX_SIDE = 8192
 @dataclass(frozen=True)
 class Field:
     type: str
-    shape: object = None
+    shape: int | str | tuple | None = None
     minimum: float | None = None
     maximum: float | None = None
     required: bool = True

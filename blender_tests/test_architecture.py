@@ -1,0 +1,200 @@
+"""The house rules: what the core may import, matplotlib off the extension's path, mypy clean on the core,
+and a method added to the registry alone reaching the UI, the scripts and the study."""
+
+from __future__ import annotations
+
+import ast
+import importlib
+import json
+import subprocess
+import sys
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from conftest import ADDON_MODULE, ROOT
+
+import addon.core
+
+ADDON = ROOT / "addon"
+
+
+def _imports(path):
+    """(module, level) of every import statement in a file, top level and inside functions."""
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.Import):
+            yield from ((a.name, 0) for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.module:
+                yield node.module, node.level
+            else:  # from . import x, y
+                yield from ((a.name, node.level) for a in node.names)
+
+
+def test_core_imports_only_what_its_init_allows():
+    stdlib = set(sys.stdlib_module_names)
+    offenders = []
+    for path in sorted((ADDON / "core").glob("*.py")):
+        extra = addon.core.SCRIPT_ONLY.get(path.stem, ())
+        for name, level in _imports(path):
+            root = name.split(".")[0]
+            if level == 0 and root not in stdlib and root not in addon.core.THIRD_PARTY and root not in extra:
+                offenders.append(f"{path.name}: import {name}")
+            if level >= 2 or (level == 0 and root == "addon"):  # out of the core: ..blender, addon.blender
+                offenders.append(f"{path.name}: from {'.' * level}{name}")
+    assert offenders == []
+
+
+def test_no_extension_module_imports_matplotlib_or_a_script_only_module():
+    script_only = set(addon.core.SCRIPT_ONLY)
+    offenders = []
+    for path in sorted(ADDON.rglob("*.py")):
+        if path.parent.name == "core" and path.stem in script_only:
+            continue
+        for name, level in _imports(path):
+            parts = name.split(".")
+            if parts[0] == "matplotlib" or (level and parts[-1] in script_only):
+                offenders.append(f"{path.relative_to(ROOT)}: {'.' * level}{name}")
+    assert offenders == []
+
+
+def test_extension_modules_and_study_outputs_work_without_matplotlib(tmp_path):
+    """Every add-on module imports, and the study writes its tables, with matplotlib made unimportable."""
+    code = f"""
+import sys
+sys.modules["matplotlib"] = None  # any import of it raises ImportError
+sys.path.insert(0, {str(ROOT)!r})
+import bpy, importlib, pkgutil, addon, addon.core
+for info in pkgutil.walk_packages(addon.__path__, "addon."):
+    if info.name.rsplit(".", 1)[-1] not in addon.core.SCRIPT_ONLY:
+        importlib.import_module(info.name)
+from addon.core.study import write_outputs
+rows = [dict(scene="edge", method="jitter", spp=s, seed=0, rmse=1.0 / s, time_total=0.01 * s) for s in (1, 4, 16)]
+write_outputs(rows, {str(tmp_path)!r}, 0.5)
+"""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert (tmp_path / "summary.md").is_file() and not list(tmp_path.glob("*.png"))
+
+
+def test_mypy_is_clean_on_the_core():
+    pytest.importorskip("mypy")
+    done = subprocess.run([sys.executable, "-m", "mypy", "addon/core"], cwd=ROOT, capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-2000:]
+
+
+# -- a toy method: one registry entry and its generator, nothing else --------------------------------------------
+TOY_CALLS: list[tuple[int, int, dict]] = []
+
+
+def _toy(n, dim, rng, spread=0.5, wrap=True, reach=None):
+    TOY_CALLS.append((n, dim, {"spread": spread, "wrap": wrap, "reach": reach}))
+    return 0.5 + spread * (rng.random((n, dim)) - 0.5)
+
+
+def _toy_method(registry):
+    return registry.Method(
+        "toy", "Toy", "A test's method: uniform points in a centred box", _toy, progressive=True,
+        params=(registry.Param("spread", float, 0.5, 0.0, 1.0, "box size as a fraction of the pixel"),
+                registry.Param("reach", float, None, 0.01, 2.0, "unused (derived when not set)", optional=True),
+                registry.Param("wrap", bool, True, description="unused flag")))
+
+
+def _reenable():
+    import addon_utils
+
+    addon_utils.disable(ADDON_MODULE)
+    addon_utils.enable(ADDON_MODULE)
+
+
+@pytest.fixture
+def toy_method(installed_addon):
+    """The toy in both registries the tests see (the source tree's, which scripts use, and the installed
+    extension's); the add-on is enabled again so that its registration reads METHODS anew."""
+    registries = [importlib.import_module("addon.core.registry"),
+                  importlib.import_module(f"{ADDON_MODULE}.core.registry")]
+    for registry in registries:
+        registry.METHODS["toy"] = _toy_method(registry)
+    _reenable()
+    TOY_CALLS.clear()
+    try:
+        yield
+    finally:
+        for registry in registries:
+            registry.METHODS.pop("toy", None)
+        _reenable()
+
+
+class _RecordingLayout:
+    """Stands in for a panel's UILayout headless (nothing draws in background mode): records what is drawn."""
+
+    def __init__(self, drawn):
+        self.drawn, self.active = drawn, True
+
+    def prop(self, data, name, **kwargs):
+        self.drawn.append(name)
+
+    def row(self, **kwargs):
+        return self
+
+    column = row
+
+    def operator(self, idname, **kwargs):
+        self.drawn.append(idname)
+        return SimpleNamespace()
+
+
+def test_toy_method_reaches_ui_scripts_cli_and_study(toy_method, fresh_blender, tmp_path, capsys):
+    bpy = fresh_blender
+    s = bpy.context.scene.sampling_lab
+    # UI: the enum, the generated parameter group, the panel's drawing, the operator.
+    assert "toy" in s.bl_rna.properties["method"].enum_items.keys()
+    s.method, s.count = "toy", 25
+    group = s.params.toy
+    spread = group.bl_rna.properties["spread"]
+    assert (spread.default, spread.soft_min, spread.hard_min, spread.hard_max) == (0.5, 0.0, 0.0, 1.0)
+    assert not group.use_reach and group.wrap
+    panels = importlib.import_module(f"{ADDON_MODULE}.blender.panels")
+    drawn: list = []
+    panels.VIEW3D_PT_sampling_pattern.draw(SimpleNamespace(layout=_RecordingLayout(drawn)), bpy.context)
+    assert drawn[drawn.index("seed") + 1:drawn.index("sampling.add_pattern")] == ["spread", "use_reach", "reach",
+                                                                                   "wrap"]
+    group.spread = 0.25
+    assert bpy.ops.sampling.add_pattern() == {"FINISHED"}
+    cloud = next(o for o in bpy.context.scene.objects if o.type == "POINTCLOUD")
+    assert len(cloud.data.points) == 25
+    properties = importlib.import_module(f"{ADDON_MODULE}.blender.properties")
+    assert properties.method_params(s) == {"spread": 0.25, "wrap": True}  # reach unset: derived
+    group.use_reach, group.reach = True, 2.0
+    assert properties.method_params(s)["reach"] == 2.0  # float32 storage clamped back into range
+
+    # scripts/patterns.py: --list and a point file.
+    import patterns
+
+    capsys.readouterr()
+    patterns.main(SimpleNamespace(list=True))
+    listed = {m["name"]: m for m in json.loads(capsys.readouterr().out)}
+    assert [p["name"] for p in listed["toy"]["params"]] == ["spread", "reach", "wrap"]
+    out = tmp_path / "toy.npy"
+    patterns.main(SimpleNamespace(list=False, method="toy", n=16, dim=2, seed=0, param=["spread=0.5"], out=str(out)))
+    assert np.load(out).shape == (16, 2)
+
+    # scripts/render.py --method toy (twin evaluator): the run reaches the toy's generator.
+    import render
+
+    TOY_CALLS.clear()
+    args = render.build_parser().parse_args(["--scene", "edge", "--method", "toy", "--spp", "4", "--param",
+                                             "spread=0.75", "--evaluator", "twin", "--resolution", "8x6",
+                                             "--out", str(tmp_path / "render"), "--quiet"])
+    assert render.main(args) == 0
+    assert (tmp_path / "render" / "image.exr").is_file()
+    assert TOY_CALLS and TOY_CALLS[0][2]["spread"] == 0.75
+
+    # The study: in its default method list and its plan, and a point runs.
+    from addon.blender.study_point import run_point
+    from addon.core.study import StudyPoint, default_methods, plan
+
+    assert "toy" in default_methods()
+    assert {p.method for p in plan(["edge"], default_methods(), [4], 1, "twin")} >= {"toy", "jitter"}
+    record = run_point(StudyPoint("edge", "toy", 4, 0, resolution=(8, 6)))
+    assert np.isfinite(record["rmse"]) and record["method"] == "toy"
