@@ -77,6 +77,18 @@ write_outputs(rows, {str(tmp_path)!r}, 0.5)
     assert (tmp_path / "summary.md").is_file() and not list(tmp_path.glob("*.png"))
 
 
+def test_readme_architecture_names_every_module():
+    import re
+
+    text = (ROOT / "README.md").read_text()
+    section = text.split("## Architecture", 1)[1].split("\n## ", 1)[0]
+    named = set(re.findall(r"`([a-z_]+\.(?:py|osl))`", section))
+    files = {p.name for room in ("core", "blender") for p in (ADDON / room).iterdir()
+             if p.suffix in (".py", ".osl") and p.name != "__init__.py"}
+    assert files - named == set(), "modules the README's architecture section does not name"
+    assert named - files - {"__init__.py"} == set(), "names in the README's architecture section with no file"
+
+
 def test_mypy_is_clean_on_the_core():
     pytest.importorskip("mypy")
     done = subprocess.run([sys.executable, "-m", "mypy", "addon/core"], cwd=ROOT, capture_output=True, text=True)
