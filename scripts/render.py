@@ -160,6 +160,15 @@ def main(args) -> int:
     res = parse_resolution(args.resolution)
     if args.frame is not None:
         _cli.check_int(args.frame, "--frame", -MAX_FRAME, MAX_FRAME)
+    if args.method not in REFINEMENT:  # everything but the resolution checked before any file is touched
+        w, h = res or (1, 1)
+        RenderSpec(scene=args.scene, method=args.method, spp=args.spp, mode=args.mode, filter=args.filter,
+                   radius=args.radius, seed=args.seed, width=w, height=h, frame=args.frame or 1,
+                   time_samples=args.time_samples, params=_cli.parse_params(args.param)).validate()
+    else:
+        _cli.check_float(1.0 if args.threshold is None else args.threshold, "--threshold", 0.0, 1e6)
+        if args.method == "adaptive":
+            parse_criteria(args.criterion)
     out = _cli.out_dir(args.out)
     with out_lock(out):
         return render_into(args, out, res)

@@ -44,6 +44,7 @@ MAX_FRAME = 1048574  # Blender clamps frames to [-1048574, 1048574]
 MAX_RENDER_BYTES = 2 << 30  # accumulator + one pass of positions and values
 BYTES_PER_PIXEL = 8 * 8 + 8 * 2 + 4 * 4
 MAX_SAMPLES = 1 << 35
+IN_SHADER_TABLE = 4096  # pattern_camera.MAX_TABLE: longer tables go through the texture path
 QUANTUM_SAMPLES = 1 << 18  # batch size (samples) where batches must be fixed: about 0.2 s through Cycles' texture path
 
 
@@ -287,8 +288,10 @@ def _render_loop(spec, evaluator, checkpoint, identity, interval, timing, acc, s
     # Values of a pass must not depend on the batch it was rendered in, or a resumed run would differ
     # in the last bits: true for the twin, Cycles' pattern camera and shared mode; Cycles' texture path
     # lays a batch out as tiles of one texture, so there batches are a fixed quantum, aligned.
-    batch_invariant = in_camera or shared or getattr(evaluator, "batch_invariant",
-                                                     evaluator_identity(evaluator)["evaluator"] == "twin")
+    in_shader = pattern.hashed or (pattern.table is not None and len(pattern.table) <= IN_SHADER_TABLE
+                                   and pattern.mode in ("shift", "rotate_shift"))
+    batch_invariant = shared or (in_camera and in_shader) or getattr(
+        evaluator, "batch_invariant", evaluator_identity(evaluator)["evaluator"] == "twin")
     quantum = max(1, min(max_batch, QUANTUM_SAMPLES // (spec.width * spec.height)))
     last_save = began = time.perf_counter()
     per_pass = None  # measured seconds per pass, sizes the batches so checkpoints fall due on time
@@ -311,10 +314,10 @@ def _render_loop(spec, evaluator, checkpoint, identity, interval, timing, acc, s
                 frame, subframe = pass_time(spec, k)
                 if shared or spec.time_samples > 1:  # passes in one batch share a time
                     count = 1
+                elif not batch_invariant:  # fixed, aligned batches: every run tiles every pass alike
+                    count = quantum - k % quantum
                 elif checkpoint is None:
                     count = max_batch
-                elif not batch_invariant:  # fixed, aligned batches: both runs tile every pass alike
-                    count = quantum - k % quantum
                 elif per_pass is None:
                     count = 1
                 else:
