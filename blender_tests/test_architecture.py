@@ -90,7 +90,10 @@ def test_readme_architecture_names_every_module():
 
 
 def test_mypy_is_clean_on_the_core():
+    """Checked against the default line's numpy 2 stubs; numpy 1.26 (Blender 4.5) types some calls differently."""
     pytest.importorskip("mypy")
+    if int(np.__version__.split(".")[0]) < 2:
+        pytest.skip(f"mypy runs against numpy 2's stubs; this line has numpy {np.__version__}")
     done = subprocess.run([sys.executable, "-m", "mypy", "addon/core"], cwd=ROOT, capture_output=True, text=True)
     assert done.returncode == 0, done.stdout[-4000:] + done.stderr[-2000:]
 
