@@ -101,18 +101,19 @@ def check_args(args):
     from addon.core.registry import check_n, method
     from addon.core.render_job import MAX_SPP, RenderSpec
     from addon.core.scene_spec import load_scene
+    from addon.core.study import NATIVE, parse_row
 
     resolution = _cli.parse_resolution(args.resolution)
     scenes = _cli.parse_list(args.scenes, "--scenes")
     methods = _cli.parse_list(args.methods, "--methods")
     spps = _cli.parse_int_list(args.spp, "--spp")
-    for m in methods:
-        method(m)
+    rows = {m: parse_row(m, args.evaluator) for m in methods}  # method, method@mode, cycles_native[:PATTERN]
+    ours = [m for m in methods if rows[m][0] != NATIVE]
     for spp in spps:
         _cli.check_int(spp, "--spp", 1, MAX_SPP)
-        for m in methods:
+        for m in ours:
             try:
-                check_n(method(m), spp, 2)
+                check_n(method(rows[m][0]), spp, 2)
             except ValueError as exc:
                 raise _cli.UsageError(f"--spp: {spp} is not allowed for {m} ({exc}); drop that value or that "
                                       "method") from None
@@ -123,8 +124,9 @@ def check_args(args):
     for s in scenes:
         spec = load_scene(s)
         w, h = resolution or spec.resolution
-        for m in methods:
-            RenderSpec(scene=s, method=m, spp=max(spps), width=w, height=h).validate()
+        for m in ours:
+            RenderSpec(scene=s, method=rows[m][0], spp=max(spps), mode=rows[m][1] or args.mode, width=w,
+                       height=h).validate()
     count = len(scenes) * (len(methods) + (args.evaluator == "cycles")) * len(spps) * args.seeds
     if count > MAX_POINTS:
         raise _cli.UsageError(f"study: {count} points asked; the limit is {MAX_POINTS}")

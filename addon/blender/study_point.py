@@ -10,7 +10,7 @@ import numpy as np
 
 from ..core.comparison import mode_for
 from ..core.metrics import error_summary
-from ..core.study import NATIVE, StudyPoint, alias_energy
+from ..core.study import NATIVE, StudyPoint, alias_energy, parse_row, spectrum_fields
 
 _REFERENCES: dict = {}  # per process: (identity key) -> image; the disk cache is reference_for's
 
@@ -48,12 +48,16 @@ def run_point(point: StudyPoint) -> dict:
     with evaluator:
         reference = study_reference(spec, evaluator)
         t1 = time.perf_counter()
-        if point.method == NATIVE:
-            image = evaluator.render_native(point.spp, "BOX", 1.0, seed=point.seed)[..., :3].astype(np.float64)
+        base, row_mode, pattern = parse_row(point.method)  # method@mode, cycles_native[:PATTERN]
+        if base == NATIVE:
+            from .native_patterns import sampling_pattern
+
+            with sampling_pattern(evaluator.scene, pattern):
+                image = evaluator.render_native(point.spp, "BOX", 1.0, seed=point.seed)[..., :3].astype(np.float64)
             timing = {"generation": 0.0, "render": time.perf_counter() - t1, "accumulate": 0.0}
         else:
-            mode = mode_for(point.method, point.mode)
-            run = RenderSpec(scene=spec.source or point.scene, method=point.method, spp=point.spp, mode=mode,
+            mode = row_mode or mode_for(base, point.mode)
+            run = RenderSpec(scene=spec.source or point.scene, method=base, spp=point.spp, mode=mode,
                              seed=point.seed,
                              width=spec.width, height=spec.height, frame=spec.frame)
             final = None
@@ -65,7 +69,7 @@ def run_point(point: StudyPoint) -> dict:
 
         bpy.data.scenes.remove(scene)
     record = dict(asdict(point), key=point.key, **error_summary(image, reference),
-                  alias_energy=alias_energy(image, reference, spec),
+                  alias_energy=alias_energy(image, reference, spec), **spectrum_fields(image, reference),
                   time_generation=timing["generation"], time_render=timing["render"],
                   time_accumulate=timing["accumulate"],
                   time_total=timing["generation"] + timing["render"] + timing["accumulate"],

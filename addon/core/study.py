@@ -41,16 +41,41 @@ def default_methods() -> list[str]:
     return [name for name, m in METHODS.items() if m.in_default_study]
 
 
+def parse_row(name: str, evaluator: str | None = None) -> tuple[str, str | None, str | None]:
+    """A study row: "method", "method@mode" (this row in that decorrelation mode, e.g. sobol_owen@zsobol),
+    "cycles_native" or "cycles_native:PATTERN" (Cycles' own sampler with scene.cycles.sampling_pattern =
+    PATTERN; Cycles evaluator only). Returns (method or NATIVE, mode or None, pattern or None)."""
+    from .decorrelation import check_mode
+    from .registry import method
+
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"methods: a row is a method name, method@mode or {NATIVE}[:PATTERN], got {name!r}")
+    if name == NATIVE or name.startswith(NATIVE + ":"):
+        pattern = name.partition(":")[2] or None
+        if pattern is not None and not pattern.replace("_", "").isalnum():
+            raise ValueError(f"methods: {name!r}: a Cycles sampling pattern is an identifier such as TABULATED_SOBOL")
+        if evaluator is not None and evaluator != "cycles":
+            raise ValueError(f"methods: {name} is Cycles' own sampler; it needs --evaluator cycles")
+        return NATIVE, None, pattern
+    base, _, mode = name.partition("@")
+    method(base)
+    if mode:
+        check_mode(mode)
+    return base, mode or None, None
+
+
 def plan(scenes, methods, spps, seeds: int, evaluator: str, mode: str = "shift", resolution=None) -> list[StudyPoint]:
     from .registry import check_n, method
 
     points = []
+    rows = list(methods) + ([NATIVE] if evaluator == "cycles" and NATIVE not in methods else [])
     for scene in scenes:
-        for name in methods + ([NATIVE] if evaluator == "cycles" else []):
+        for name in rows:
+            base = parse_row(name, evaluator)[0]
             for spp in spps:
-                if name != NATIVE:
+                if base != NATIVE:
                     try:
-                        check_n(method(name), spp, 2)
+                        check_n(method(base), spp, 2)
                     except ValueError:
                         continue  # e.g. jitter at a non-square spp: not part of the grid
                 for seed in range(seeds):
@@ -75,6 +100,39 @@ def alias_energy(image: np.ndarray, reference: np.ndarray, spec) -> float | None
     x, y = wx - spec.params["centre"][0], wy - spec.params["centre"][1]
     beyond = spec.params["k"] * np.hypot(x, y) / math.pi > 0.5 / pixel  # local frequency > Nyquist
     return float(np.sqrt(np.mean(low[beyond] ** 2))) if beyond.any() else 0.0
+
+
+def spectrum_fields(image: np.ndarray, reference: np.ndarray) -> dict:
+    """Error as a picture: the low-frequency fraction of the error image's power spectrum (|f| <= 1/4
+    cycle per pixel), its white-noise value for this image size, and their ratio (1 white, < 1 blue)."""
+    from .analysis import error_spectrum
+
+    s = error_spectrum(np.asarray(image, dtype=np.float64)[..., :3] - reference[..., :3])
+    return {"error_low_fraction": s["low_fraction"], "error_low_fraction_white": s["white_low_fraction"],
+            "error_blueness": s["blueness"]}
+
+
+def order_lines(records: list[dict], spps=(16, 256)) -> list[str]:
+    """Markdown: per scene and spp, the rows ordered by mean RMSE, with the error's blueness beside it
+    (mean over seeds; blueness 1 = white error, below 1 = blue: at equal RMSE, blue looks better)."""
+    by: dict = {}
+    for r in records:
+        by.setdefault((r["scene"], r["spp"], r["method"]), []).append(r)
+    lines = []
+    for spp in spps:
+        scenes = sorted({k[0] for k in by if k[1] == spp})
+        if not scenes:
+            continue
+        lines += ["", f"Order of RMSE at {spp} spp (mean over seeds; blueness = low-frequency share of the error "
+                      "spectrum / white-noise share)", "",
+                  "| scene | rank | method | RMSE | blueness |", "|---|---|---|---|---|"]
+        for scene in scenes:
+            rows = [(float(np.mean([r["rmse"] for r in v])),
+                     float(np.mean([r.get("error_blueness", float("nan")) for r in v])), k[2])
+                    for k, v in by.items() if k[0] == scene and k[1] == spp]
+            for rank, (err, blue, name) in enumerate(sorted(rows), start=1):
+                lines.append(f"| {scene} | {rank} | {name} | {err:.5f} | {blue:.2f} |")
+    return lines
 
 
 def load_points(path: Path) -> list[dict]:
@@ -144,5 +202,6 @@ def write_outputs(records: list[dict], out: Path, target: float) -> dict:
     lines += ["", "| scene | method | slope of log RMSE vs log spp | 95% CI | points |", "|---|---|---|---|---|"]
     lines += [f"| {s['scene']} | {s['method']} | {s['slope']:.3f} | ±{s['ci95']:.3f} | {s['points']} |"
               for s in slopes]
+    lines += order_lines(records)
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     return {"slopes": slopes, "winners": winners}
