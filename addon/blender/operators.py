@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 
 import bpy
@@ -12,6 +13,19 @@ from .jobs import JobOperator
 from .properties import method_params, output_dir, preset_items, scene_items, settings
 
 
+def reports_errors(execute):
+    """An operator's execute whose ValueError (bad input, named by the core) becomes an ERROR report and
+    CANCELLED; headless, bpy.ops raises that report as RuntimeError."""
+    @functools.wraps(execute)
+    def run(self, context):
+        try:
+            return execute(self, context)
+        except ValueError as exc:
+            self.report({"ERROR"}, str(exc))
+            return {"CANCELLED"}
+    return run
+
+
 class SAMPLING_OT_add_pattern(bpy.types.Operator):
     """Add the chosen sampling pattern as a point-cloud object"""
 
@@ -19,15 +33,12 @@ class SAMPLING_OT_add_pattern(bpy.types.Operator):
     bl_label = "Add Sampling Pattern"
     bl_options = {"REGISTER", "UNDO"}
 
+    @reports_errors
     def execute(self, context):
         from .pointcloud import pattern_object
 
         s = settings(context)
-        try:
-            pts = generate(s.method, s.count, dim=s.dim, seed=s.seed, **method_params(s))
-        except ValueError as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        pts = generate(s.method, s.count, dim=s.dim, seed=s.seed, **method_params(s))
         pattern_object(pts, f"{s.method} {s.count}", scene=context.scene)
         return {"FINISHED"}
 
@@ -40,14 +51,11 @@ class SAMPLING_OT_add_alias_scene(bpy.types.Operator):
 
     scene_name: bpy.props.EnumProperty(name="Scene", items=scene_items)
 
+    @reports_errors
     def execute(self, context):
         from .scene_builder import build_scene
 
-        try:
-            scene = build_scene(self.scene_name)
-        except ValueError as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        scene = build_scene(self.scene_name)
         if context.window is not None:
             context.window.scene = scene
         return {"FINISHED"}
@@ -115,12 +123,12 @@ class SAMPLING_OT_render_comparison(JobOperator, bpy.types.Operator):
     def _run(self, spec, methods, spps, out, s):
         from ..core.comparison import run_comparison, write_reference
         from .evaluator import CyclesEvaluator
-        from .reference import native_reference
+        from .reference import reference_for
         from .scene_builder import build_scene
 
         scene = build_scene(spec)
         with CyclesEvaluator(scene) as ev:
-            reference, how = native_reference(ev, spec.name + repr(spec.resolution), 1024)
+            reference, how = reference_for(spec, ev)  # the one reference: same key as the CLI and the study
             write_reference(out, reference, how)
             total = len(methods) * len(spps)
             for i, record in enumerate(run_comparison(spec.name, methods, spps, out, ev, reference, mode=s.mode,
@@ -142,15 +150,12 @@ class SAMPLING_OT_build_board(bpy.types.Operator):
 
     directory: bpy.props.StringProperty(name="Results Folder", subtype="DIR_PATH")
 
+    @reports_errors
     def execute(self, context):
         from .board import build_board
 
         folder = Path(bpy.path.abspath(self.directory or str(output_dir(settings(context)))))
-        try:
-            scene, placements, _ = build_board(folder)
-        except ValueError as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        scene, placements, _ = build_board(folder)
         scene["sampling_lab_results"] = str(folder)
         if context.window is not None:
             context.window.scene = scene
@@ -164,35 +169,36 @@ class SAMPLING_OT_export_board(bpy.types.Operator):
     bl_idname = "sampling.export_board"
     bl_label = "Export Board"
 
+    @reports_errors
     def execute(self, context):
         from .board import export_board
 
         scene = context.scene
         if "sampling_lab_board" not in scene:
-            self.report({"ERROR"}, "board: the active scene is not a Sampling Lab board; build one first")
-            return {"CANCELLED"}
+            raise ValueError("board: the active scene is not a Sampling Lab board; build one first")
         folder = Path(scene.get("sampling_lab_results", str(output_dir(settings(context)))))
         path = export_board(scene, folder / "board.png", folder / "board.blend")
         self.report({"INFO"}, f"Sampling Lab: wrote {path}")
         return {"FINISHED"}
 
 
-class SAMPLING_OT_classroom(bpy.types.Operator):
+class PresetOperator:
+    """What the classroom operators share: the preset they act on."""
+
+    preset: bpy.props.EnumProperty(name="Preset", items=preset_items)
+
+
+class SAMPLING_OT_classroom(PresetOperator, bpy.types.Operator):
     """Run a classroom preset: one figure of the lecture, written as a PNG"""
 
     bl_idname = "sampling.classroom"
     bl_label = "Classroom Preset"
 
-    preset: bpy.props.EnumProperty(name="Preset", items=preset_items)
-
+    @reports_errors
     def execute(self, context):
         from .classroom import run_preset
 
-        try:
-            path = run_preset(self.preset, output_dir(settings(context)) / "classroom")
-        except ValueError as exc:
-            self.report({"ERROR"}, str(exc))
-            return {"CANCELLED"}
+        path = run_preset(self.preset, output_dir(settings(context)) / "classroom")
         image = bpy.data.images.load(str(path), check_existing=False)
         image.name = f"Sampling Lab {self.preset}"
         self.report({"INFO"}, f"Sampling Lab: wrote {path}")

@@ -37,23 +37,22 @@ def draw_method_params(layout, s) -> None:
             layout.prop(group, p.name)
 
 
+PATTERN_SETTINGS = ("method", "count", "dim", "seed")  # then the method's own parameters
+RENDER_SETTINGS = ("spp", "mode", "filter", "filter_radius", "output_dir")
+
+
 def draw_pattern(layout, s) -> None:
     col = layout.column()
-    col.prop(s, "method")
-    col.prop(s, "count")
-    col.prop(s, "dim")
-    col.prop(s, "seed")
+    for name in PATTERN_SETTINGS:
+        col.prop(s, name)
     draw_method_params(col, s)
     col.operator(ops.SAMPLING_OT_add_pattern.bl_idname, icon="POINTCLOUD_DATA")
 
 
 def draw_render(layout, s) -> None:
     col = layout.column()
-    col.prop(s, "spp")
-    col.prop(s, "mode")
-    col.prop(s, "filter")
-    col.prop(s, "filter_radius")
-    col.prop(s, "output_dir")
+    for name in RENDER_SETTINGS:
+        col.prop(s, name)
     col.operator(ops.SAMPLING_OT_render.bl_idname, icon="RENDER_STILL")
 
 
