@@ -10,6 +10,13 @@ Python version into a path: bundled folders are found through ``bpy.utils`` and 
    ``file_format = 'OPEN_EXR_MULTILAYER'``.
 3. ``ensure_oslquery()``: the module build (``pip install bpy``) keeps oslquery in its bundled
    ``python/lib/python3.X/site-packages``, off ``sys.path``; a real Blender has it on ``sys.path``.
+4. ``camera_textures_agree(...)``: the film camera's ``texture()`` of the positions EXR reads the
+   file on 4.5, 5.0 and 5.1 but reads 0, with no error, on 5.2 and 5.3 in the evaluator's set-up
+   (measured; a bare probe scene on 5.3 did read it, so no version test can stand in). Each
+   evaluator renders 16 probe points through both routes once and uses the texture route only
+   where it agrees with the route that bakes the positions into the shader.
+5. ``extension_cli()`` / ``extensions_site_packages()``: Blender's extension builder and the folder
+   the installer unpacks wheels into, found through ``bpy.utils`` and ``sys.path``.
 """
 
 from __future__ import annotations
@@ -80,3 +87,15 @@ def extensions_site_packages() -> Path | None:
         if os.path.realpath(entry).startswith(local + os.sep) and entry.rstrip("/\\").endswith("site-packages"):
             return Path(entry)
     return None
+
+
+
+def camera_textures_agree(texture_values, baked_values, tolerance: float = 1e-4) -> bool | None:
+    """Difference 4: does the texture route give the values the baked route gives? None when the
+    probe points all see the same value (a uniform scene cannot tell the routes apart)."""
+    import numpy as np
+
+    texture_values, baked_values = np.asarray(texture_values), np.asarray(baked_values)
+    if np.ptp(baked_values, axis=0).max() <= tolerance:
+        return None
+    return bool(np.abs(texture_values - baked_values).max() <= tolerance)
