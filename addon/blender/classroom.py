@@ -1,12 +1,22 @@
-"""Classroom presets: one per figure of the lecture, each a function that writes a PNG.
+"""Classroom presets: one per figure of the lecture.
 
-Every preset takes (out_dir, small, name) and returns the PNG path; `small` shrinks it for tests.
-Renders go through the Cycles evaluator; figures are composed with addon.core.figures.
+Every preset takes (out_dir, small, name) and writes its figure (a PNG); the moving ones (wagon
+wheel, flicker, Mitchell's incremental demo) also write a video: MP4 through Blender's own FFmpeg
+output and an animated GIF (Pillow). ``run_preset`` also writes ``<name>.json`` beside the figure:
+its files, caption, the time it took and the error of each variant against a twin reference, which
+the handout (``scripts/classroom.py --all``) turns into captions. ``open_live`` builds the preset
+as a live Blender scene (camera, timeline, sampling settings) to scrub, orbit and re-render.
+`small` shrinks everything for tests. Renders go through the Cycles evaluator; figures are
+composed with addon.core.figures.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import json
+import shutil
+import tempfile
+import time
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable
 
@@ -15,10 +25,11 @@ import numpy as np
 from ..core import figures
 from ..core.analysis import periodogram
 from ..core.exr_io import srgb_bytes, write_png
+from ..core.metrics import rmse
 from ..core.registry import METHODS, generate
 from ..core.render_job import RenderSpec, finish, run_render
 from ..core.scene_spec import load_scene
-from .compat import node_tree
+from .compat import has_media_type, node_tree
 
 
 @dataclass(frozen=True)
@@ -26,26 +37,61 @@ class Preset:
     name: str
     title: str
     run: Callable
+    caption: str = ""  # what the lecture says the figure shows
+    live: dict | None = None  # scene + sampling settings of the live scene (None: a point-set scene)
 
 
-def _render(name: str, runs: list[dict], small: bool):
-    """Render several RenderSpec variants of one scene through Cycles; returns sRGB tiles."""
-    from .evaluator import CyclesEvaluator
-    from .scene_builder import build_scene
+@dataclass
+class Outcome:
+    """What a preset wrote: its figure first, then videos and other files; errors per variant."""
 
+    figure: Path
+    files: list[Path] = field(default_factory=list)
+    errors: dict[str, float] = field(default_factory=dict)
+
+
+def _scene_spec(name: str, small: bool):
     spec = load_scene(name)
     if small:
         spec.resolution = (max(8, spec.width // 2), max(8, spec.height // 2))
+    return spec
+
+
+def _reference(spec, frame: int, time_samples: int) -> np.ndarray:
+    """The twin's answer: the exact box integral where it has one (still scenes), else jittered
+    1024 spp (moving scenes: 16 time samples per frame, the motion-blurred truth)."""
+    from ..core.twins import TwinEvaluator
+
+    ev = TwinEvaluator(spec)
+    if time_samples == 1 and frame == spec.frame:
+        exact = ev.box_integral()
+        if exact is not None:
+            return exact
+    run = RenderSpec(scene=spec.name, method="jitter", spp=256 if time_samples > 1 else 1024, mode="shift",
+                     seed=987, width=spec.width, height=spec.height, frame=frame, time_samples=16)
+    return finish(run_render(run, ev))["image"]
+
+
+def _render(name: str, runs: list[dict], small: bool, with_images: bool = False):
+    """Render several RenderSpec variants of one scene through Cycles; returns sRGB tiles
+    (and the linear images with the scene spec when asked)."""
+    from .evaluator import CyclesEvaluator
+    from .scene_builder import build_scene
+
+    spec = _scene_spec(name, small)
     scene = build_scene(spec)
-    tiles = []
+    tiles, images = [], []
     with CyclesEvaluator(scene) as ev:
         for r in runs:
+            r = dict(r)
             run = RenderSpec(scene=name, width=spec.width, height=spec.height, frame=r.pop("frame", spec.frame), **r)
-            tiles.append(srgb_bytes(finish(run_render(run, ev))["image"]))
+            image = finish(run_render(run, ev))["image"]
+            images.append(image)
+            tiles.append(srgb_bytes(image))
     import bpy
 
     bpy.data.scenes.remove(scene)
-    return tiles
+    return (tiles, images, spec) if with_images else tiles
 
 
 def _labelled(tile: np.ndarray, text: str, factor: int) -> list[np.ndarray]:
@@ -61,22 +107,131 @@ def _side_by_side(out: Path, name: str, tiles: list[np.ndarray], labels: list[st
 
 
 def _comparison(scene: str, variants: list[tuple[str, dict]]):
-    def run(out: Path, small: bool, name: str) -> Path:
-        tiles = _render(scene, [dict(v) for _, v in variants], small)
-        return _side_by_side(out, name, tiles, [label for label, _ in variants], 2 if small else 4)
+    def run(out: Path, small: bool, name: str) -> Outcome:
+        tiles, images, spec = _render(scene, [dict(v) for _, v in variants], small, with_images=True)
+        reference = _reference(spec, spec.frame, 1)
+        labels = [label for label, _ in variants]
+        errors = {label: rmse(image, reference) for label, image in zip(labels, images)}
+        return Outcome(_side_by_side(out, name, tiles, labels, 2 if small else 4), errors=errors)
     return run
 
 
-def _frames(scene: str, frames: list[int], rows: list[tuple[str, dict]]):
-    """A strip of consecutive frames per row (temporal alias)."""
-    def run(out: Path, small: bool, name: str) -> Path:
-        cells = []
+def _even(frame: np.ndarray) -> np.ndarray:
+    """Pad to even width and height (H.264 needs them) with the figure background."""
+    h, w = frame.shape[:2]
+    out = np.full((h + h % 2, w + w % 2, 3), 255, np.uint8)
+    out[:h, :w] = frame[..., :3]
+    return out
+
+
+def write_gif(frames: list[np.ndarray], path: Path, fps: float) -> Path:
+    from PIL import Image
+
+    images = [Image.fromarray(f) for f in frames]
+    images[0].save(path, save_all=True, append_images=images[1:], duration=round(1000 / fps), loop=0,
+                   optimize=False, disposal=1)
+    return path
+
+
+def ffmpeg_available() -> bool:
+    """Whether this Blender (or bpy module) was built with FFmpeg (``bpy.app.build_options``)."""
+    import bpy
+
+    return bool(getattr(bpy.app.build_options, "codec_ffmpeg", False))
+
+
+def write_mp4(frames: list[np.ndarray], path: Path, fps: int) -> Path:
+    """An H.264 MP4 written by Blender's own FFmpeg output: the frames go in as an image strip
+    of the sequencer of a scratch scene whose render output is FFMPEG / MPEG-4 / H.264."""
+    import bpy
+
+    if not ffmpeg_available():
+        raise RuntimeError("video: this Blender build has no FFmpeg (bpy.app.build_options.codec_ffmpeg)")
+    from .evaluator import quiet_stdout
+
+    path = Path(path).resolve()
+    tmp = Path(tempfile.mkdtemp(prefix="sampling_lab_frames_"))
+    try:
+        for i, frame in enumerate(frames):
+            write_png(tmp / f"{i:05d}.png", srgb8=frame)
+        scene = bpy.data.scenes.new("SamplingLab video")
+        editor = scene.sequence_editor_create()
+        strips = editor.strips if hasattr(editor, "strips") else editor.sequences  # 4.4+: strips
+        strip = strips.new_image("frames", str(tmp / "00000.png"), 1, 1)
+        for i in range(1, len(frames)):
+            strip.elements.append(f"{i:05d}.png")
+        strip.colorspace_settings.name = "sRGB"
+        r = scene.render
+        h, w = frames[0].shape[:2]
+        r.resolution_x, r.resolution_y, r.resolution_percentage = w, h, 100
+        r.fps, r.fps_base = int(fps), 1.0
+        scene.frame_start, scene.frame_end = 1, len(frames)
+        scene.view_settings.view_transform = "Standard"
+        scene.view_settings.look = "None"
+        im = r.image_settings
+        if has_media_type(im):  # 5.0 and later: the video media type first
+            im.media_type = "VIDEO"
+        im.file_format = "FFMPEG"
+        r.ffmpeg.format = "MPEG4"
+        r.ffmpeg.codec = "H264"
+        r.ffmpeg.constant_rate_factor = "HIGH"
+        r.ffmpeg.gopsize = max(1, int(fps))
+        r.use_sequencer = True
+        r.use_compositing = False
+        r.use_file_extension = False
+        r.filepath = str(path)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with quiet_stdout(), bpy.context.temp_override(scene=scene):
+            bpy.ops.render.render(animation=True)
+        bpy.data.scenes.remove(scene)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    if not path.is_file():
+        raise RuntimeError(f"video: Blender's FFmpeg output wrote no {path}")
+    return path
+
+
+def write_videos(frames: list[np.ndarray], out: Path, name: str, fps: int) -> list[Path]:
+    """name.mp4 (Blender's FFmpeg) and name.gif (Pillow) from uint8 RGB frames."""
+    frames = [_even(f) for f in frames]
+    files = []
+    if ffmpeg_available():
+        files.append(write_mp4(frames, out / f"{name}.mp4", fps))
+    files.append(write_gif(frames, out / f"{name}.gif", fps))
+    return files
+
+
+def _frames(scene: str, frames: list[int], rows: list[tuple[str, dict]], strip: list[int], fps: int,
+            small_frames: list[int]):
+    """Consecutive frames per row (temporal alias): a video of every frame (rows side by side is
+    a wide frame; rows stacked here) and a PNG strip of the frames in ``strip``."""
+    def run(out: Path, small: bool, name: str) -> Outcome:
+        use = small_frames if small else frames
+        factor = 2 if small else 4
+        rendered, errors = [], {}
+        spec = None
         for label, variant in rows:
-            tiles = _render(scene, [dict(variant, frame=f) for f in frames], small)
-            cells.append([figures.text_image(label, 150)] + [figures.magnify(t, 2 if small else 3) for t in tiles])
+            tiles, images, spec = _render(scene, [dict(variant, frame=f) for f in use], small, with_images=True)
+            rendered.append((label, tiles))
+            refs = [_reference(spec, f, 16) for f in use]
+            errors[label] = float(np.mean([rmse(i, r) for i, r in zip(images, refs)]))
+        label_w = 170 if small else 230
+        video = []
+        for i, f in enumerate(use):
+            cells = [[figures.text_image(f"frame {f}", label_w, 28)]]
+            for label, tiles in rendered:
+                cells.append([figures.text_image(label, label_w, 28), figures.magnify(tiles[i], factor)])
+            video.append(figures.grid(cells))
+        files = write_videos(video, out, name, fps)
+        shown = [f for f in strip if f in use] or use[: min(5, len(use))]
+        tile_w = rendered[0][1][0].shape[1] * (2 if small else 3)
+        cells = [[figures.text_image("frame", 150)] + [figures.text_image(str(f), tile_w) for f in shown]]
+        for label, tiles in rendered:
+            cells.append([figures.text_image(label, 150)] +
+                         [figures.magnify(tiles[use.index(f)], 2 if small else 3) for f in shown])
         path = out / f"{name}.png"
         write_png(path, srgb8=figures.grid(cells))
-        return path
+        return Outcome(path, files, errors)
     return run
 
 
@@ -95,9 +250,10 @@ def _point_set(method_name: str):
     return run
 
 
-def _mitchell_incremental(out: Path, small: bool, name: str) -> Path:
+def _mitchell_incremental(out: Path, small: bool, name: str) -> Outcome:
     """Best candidate (q = 10) at 10, 40, 160, 640, 2560 samples: prefixes of one progressive run,
-    plus a .blend in which the points appear in generation order (driven by the index attribute)."""
+    as a PNG, as a video in which the points arrive in generation order (holding at each of the
+    lecture's counts), and a .blend in which they appear over the timeline (index attribute)."""
     counts = [10, 40, 160] if small else [10, 40, 160, 640, 2560]
     pts = generate("best_candidate", counts[-1], seed=3, quality=10)
     size = 150 if small else 300
@@ -106,16 +262,33 @@ def _mitchell_incremental(out: Path, small: bool, name: str) -> Path:
     path = out / f"{name}.png"
     write_png(path, srgb8=figures.grid(cells))
     _reveal_animation(pts, out / f"{name}.blend", frames=48)
-    return path
+    steps = sorted(set(np.round(np.geomspace(counts[0], counts[-1], 12 if small else 40)).astype(int)) | set(counts))
+    vsize = 200 if small else 480
+    video = []
+    for n in steps:
+        frame = figures.grid([[figures.points_image(pts[:n], vsize, radius=3.0 if n < 200 else 2.0 if n < 1000
+                                                    else 1.4)],
+                              [figures.text_image(f"best candidate: {n} samples", vsize, 32)]])
+        video += [frame] * (8 if n in counts else 1)  # hold at the lecture's counts
+    files = write_videos(video, out, name, 8)
+    return Outcome(path, files + [out / f"{name}.blend"])
 
 
 def _reveal_animation(points: np.ndarray, blend_path: Path, frames: int) -> None:
+    import bpy
+
+    scene = _reveal_scene(points, frames)
+    bpy.ops.wm.save_as_mainfile(filepath=str(blend_path.resolve()), check_existing=False, copy=True)
+    bpy.data.scenes.remove(scene)
+
+
+def _reveal_scene(points: np.ndarray, frames: int, scene=None):
     """A point cloud whose material hides points with index >= frame * N / frames."""
     import bpy
 
     from .pointcloud import pattern_object
 
-    scene = bpy.data.scenes.new("SamplingLab Mitchell reveal")
+    scene = scene or bpy.data.scenes.new("SamplingLab Mitchell reveal")
     scene.frame_start, scene.frame_end = 1, frames
     obj = pattern_object(points, "Best candidate", scene=scene)
     mat = obj.data.materials[0].copy()
@@ -137,8 +310,7 @@ def _reveal_animation(points: np.ndarray, blend_path: Path, frames: int) -> None
     nt.links.new(transparent.outputs[0], mix.inputs[1])
     nt.links.new(emission.outputs[0], mix.inputs[2])
     nt.links.new(mix.outputs[0], out.inputs["Surface"])
-    bpy.ops.wm.save_as_mainfile(filepath=str(blend_path.resolve()), check_existing=False, copy=True)
-    bpy.data.scenes.remove(scene)
+    return scene
 
 
 def _cycles_scene(name: str, resolution):
@@ -198,43 +370,152 @@ def _whitted(out: Path, small: bool, name: str) -> Path:
 PRESETS: dict[str, Preset] = {}
 
 
-def _add(name: str, title: str, run: Callable) -> None:
-    PRESETS[name] = Preset(name, title, run)
+def _add(name: str, title: str, run: Callable, caption: str = "", live: dict | None = None) -> None:
+    PRESETS[name] = Preset(name, title, run, caption, live)
 
 
+_ALL_FRAMES = list(range(1, 49))
 _add("checkerboard", "Checkerboard: 1 spp vs 256 spp jittering", _comparison("checkerboard", [
     ("1 spp (pixel centre)", {"method": "regular", "spp": 1, "mode": "shared"}),
-    ("256 spp jittering", {"method": "jitter", "spp": 256, "mode": "shift"})]))
+    ("256 spp jittering", {"method": "jitter", "spp": 256, "mode": "shift"})]),
+    "One sample at each pixel centre turns the receding checkerboard into false patterns (aliasing) near "
+    "the horizon; 256 jittered samples per pixel turn that alias into fine noise.",
+    {"scene": "checkerboard", "method": "jitter", "spp": 256, "mode": "shift"})
 _add("jaggies", "Jaggies: a slanted edge and thin lines", _comparison("edge", [
     ("1 spp", {"method": "regular", "spp": 1, "mode": "shared"}),
     ("16 spp jitter", {"method": "jitter", "spp": 16, "mode": "shift"}),
-    ("256 spp jitter", {"method": "jitter", "spp": 256, "mode": "shift"})]))
+    ("256 spp jitter", {"method": "jitter", "spp": 256, "mode": "shift"})]),
+    "A slanted edge and thin lines at one sample per pixel show staircases and broken lines (jaggies); "
+    "more jittered samples give the edge its true partial coverage.",
+    {"scene": "edge", "method": "jitter", "spp": 16, "mode": "shift"})
 _add("moire", "Moire of a dense line grid", _comparison("moire", [
     ("1 spp", {"method": "regular", "spp": 1, "mode": "shared"}),
-    ("64 spp jitter", {"method": "jitter", "spp": 64, "mode": "shift"})]))
+    ("64 spp jitter", {"method": "jitter", "spp": 64, "mode": "shift"})]),
+    "A line grid near the pixel pitch beats against the regular sample grid: large moire bands that are "
+    "not in the scene. Jitter removes the bands and leaves noise.",
+    {"scene": "moire", "method": "jitter", "spp": 64, "mode": "shift"})
 _add("fence", "Picket fence in perspective", _comparison("fence", [
     ("1 spp", {"method": "regular", "spp": 1, "mode": "shared"}),
-    ("64 spp jitter", {"method": "jitter", "spp": 64, "mode": "shift"})]))
+    ("64 spp jitter", {"method": "jitter", "spp": 64, "mode": "shift"})]),
+    "Pickets shrinking with distance fall below the pixel spacing: at 1 spp some vanish and the rest "
+    "make a false slow rhythm.",
+    {"scene": "fence", "method": "jitter", "spp": 64, "mode": "shift"})
 _add("zone_plate", "Zone plate past Nyquist", _comparison("zone_plate", [
     ("1 spp", {"method": "regular", "spp": 1, "mode": "shared"}),
-    ("64 spp Poisson disk", {"method": "poisson", "spp": 64, "mode": "rotate_shift"})]))
-_add("flicker", "Slow motion: small objects flicker at 1 spp", _frames("small_objects", [1, 2, 3, 4, 5, 6], [
+    ("64 spp Poisson disk", {"method": "poisson", "spp": 64, "mode": "rotate_shift"})]),
+    "Rings of rising frequency: past the Nyquist limit the regular grid shows phantom ring centres; a "
+    "Poisson-disk pattern (blue noise) trades them for noise.",
+    {"scene": "zone_plate", "method": "poisson", "spp": 64, "mode": "rotate_shift"})
+_add("flicker", "Slow motion: small objects flicker at 1 spp", _frames("small_objects", _ALL_FRAMES, [
     ("1 spp", {"method": "regular", "spp": 1, "mode": "shared"}),
-    ("16 spp + 16 times", {"method": "jitter", "spp": 16, "mode": "shift", "time_samples": 16})]))
-_add("wagon_wheel", "Wagon wheel: one time sample per frame vs 16", _frames("wagon_wheel", [10, 11, 12, 13, 14], [
+    ("16 spp + 16 times", {"method": "jitter", "spp": 16, "mode": "shift", "time_samples": 16})],
+    strip=[1, 2, 3, 4, 5, 6], fps=6, small_frames=[1, 2, 3, 4, 5, 6]),
+    "Objects smaller than a pixel moving 0.13 px per frame, in slow motion (6 frames/s): at 1 spp they blink "
+    "on and off as they cross sample positions; with 16 samples in space and time they glide.",
+    {"scene": "small_objects", "method": "regular", "spp": 1, "mode": "shared"})
+_add("wagon_wheel", "Wagon wheel: one time sample per frame vs 16", _frames("wagon_wheel", _ALL_FRAMES, [
     ("1 time sample", {"method": "jitter", "spp": 16, "mode": "shift"}),
-    ("16 time samples", {"method": "jitter", "spp": 64, "mode": "shift", "time_samples": 16})]))
-for _name, _method in METHODS.items():  # every registered method that makes 2-D points
-    if _method.min_dim <= 2 <= _method.max_dim:
-        _add(f"points_{_name}", f"Point set: {_method.label}, with its periodogram", _point_set(_name))
-_add("mitchell_incremental", "Mitchell's incremental demo: 10, 40, 160, 640, 2560 samples", _mitchell_incremental)
-_add("adaptive", "Adaptive refinement: 1 spp | 1/2 spp | adaptive | map", _adaptive)
-_add("whitted", "Whitted's recursive refinement: phases I, II, III", _whitted)
+    ("16 time samples", {"method": "jitter", "spp": 64, "mode": "shift", "time_samples": 16})],
+    strip=list(range(10, 18)), fps=24, small_frames=list(range(10, 16))),
+    "The wheel turns forwards 0.735 rad per frame, just under the spoke spacing: with one time sample per "
+    "frame it seems to turn slowly backwards (temporal aliasing); 16 time samples blur it into a disc.",
+    {"scene": "wagon_wheel", "method": "jitter", "spp": 16, "mode": "shift"})
+for _name in (n for n, m in METHODS.items() if m.min_dim <= 2 <= m.max_dim):  # every method with 2-D points
+    _add(f"points_{_name}", f"Point set: {METHODS[_name].label}, with its periodogram", _point_set(_name),
+         f"{METHODS[_name].label}: where the samples of one pixel fall, and the periodogram (log power) whose "
+         "structure decides which aliases remain.")
+_add("mitchell_incremental", "Mitchell's incremental demo: 10, 40, 160, 640, 2560 samples", _mitchell_incremental,
+     "Mitchell's best candidate adds one point at a time, always far from the others: every prefix (10, 40, "
+     "160, 640, 2560) is itself well spread, so sampling can stop at any count.")
+_add("adaptive", "Adaptive refinement: 1 spp | 1/2 spp | adaptive | map", _adaptive,
+     "Refine only where the first samples disagree (contrast, gradient): the samples go to the edges; the map "
+     "shows where.", {"scene": "edge", "method": "sobol", "spp": 4, "mode": "shift"})
+_add("whitted", "Whitted's recursive refinement: phases I, II, III", _whitted,
+     "Whitted's recursive subdivision: corners and centre first, then only the quadrants that differ "
+     "(phases I, II, III), so far fewer samples than the full grid.",
+     {"scene": "edge", "method": "regular", "spp": 1, "mode": "shared"})
+
+
+def command(name: str, small: bool = False) -> str:
+    return f"scripts/classroom.py {name} --out DIR" + (" --small" if small else "")
 
 
 def run_preset(name: str, out_dir, small: bool = False) -> Path:
+    """Write the preset's figure (and videos); returns the figure's path. DIR/<name>.json records
+    the files, caption, command, seconds and errors (RMSE against the twin reference)."""
     if name not in PRESETS:
         raise ValueError(f"preset: unknown {name!r}; allowed: {', '.join(PRESETS)}")
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    return PRESETS[name].run(out, small, name)
+    preset = PRESETS[name]
+    t0 = time.perf_counter()
+    outcome = preset.run(out, small, name)
+    seconds = time.perf_counter() - t0
+    if not isinstance(outcome, Outcome):
+        outcome = Outcome(Path(outcome))
+    record = {"name": name, "title": preset.title, "caption": preset.caption, "command": command(name, small),
+              "seconds": round(seconds, 2), "errors": {k: round(v, 5) for k, v in outcome.errors.items()},
+              "figure": outcome.figure.name, "files": [Path(f).name for f in outcome.files],
+              "video": ffmpeg_available() or None}
+    (out / f"{name}.json").write_text(json.dumps(record, indent=2))
+    return outcome.figure
+
+
+def open_live(name: str, context=None):
+    """Build the preset as a live scene: its alias scene with camera and timeline (frame range, fps),
+    the sampling settings of the preset in ``scene.sampling_lab`` (when the add-on is registered),
+    or for point sets a point cloud in front of an orthographic camera. It becomes the window's
+    scene when there is a window. Returns the scene."""
+    import bpy
+
+    if name not in PRESETS:
+        raise ValueError(f"preset: unknown {name!r}; allowed: {', '.join(PRESETS)}")
+    preset = PRESETS[name]
+    live = preset.live
+    if live is not None:
+        from .scene_builder import build_scene
+
+        spec = load_scene(live["scene"])
+        scene = build_scene(spec)
+        settings = getattr(scene, "sampling_lab", None)
+        if settings is not None:
+            settings.scene_name = live["scene"]
+            settings.method = live["method"]
+            settings.spp = live["spp"]
+            settings.mode = live["mode"]
+        scene["sampling_lab_time_samples"] = int(live.get("time_samples", 1))
+        scene["sampling_lab_live"] = json.dumps(live)
+    else:
+        scene = _point_scene(name)
+    scene.name = f"SamplingLab {name}"
+    scene["sampling_lab_preset"] = name
+    window = getattr(context or bpy.context, "window", None)
+    if window is not None:
+        window.scene = scene
+    return scene
+
+
+def _point_scene(name: str):
+    """A point set as a real point cloud under an orthographic camera (Mitchell's: revealed over frames)."""
+    import bpy
+
+    from .pointcloud import pattern_object
+
+    scene = bpy.data.scenes.new(f"SamplingLab {name}")
+    if name == "mitchell_incremental":
+        _reveal_scene(generate("best_candidate", 2560, seed=3, quality=10), 48, scene)
+    else:
+        method_name = name.removeprefix("points_")
+        pts = generate(method_name, 256, seed=1)  # the registry's default parameters
+        pattern_object(pts, name, scene=scene)
+    cam_data = bpy.data.cameras.new(f"{name} camera")
+    cam_data.type = "ORTHO"
+    cam_data.ortho_scale = 1.1
+    cam = bpy.data.objects.new(f"{name} camera", cam_data)
+    cam.location = (0.5, 0.5, 3.0)
+    scene.collection.objects.link(cam)
+    scene.camera = cam
+    scene.render.engine = "CYCLES"
+    scene.render.resolution_x = scene.render.resolution_y = 512
+    scene.frame_start, scene.frame_end = 1, 48
+    return scene

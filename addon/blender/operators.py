@@ -189,7 +189,7 @@ class PresetOperator:
 
 
 class SAMPLING_OT_classroom(PresetOperator, bpy.types.Operator):
-    """Run a classroom preset: one figure of the lecture, written as a PNG"""
+    """Run a classroom preset: one figure of the lecture as a PNG (moving ones also as MP4 and GIF)"""
 
     bl_idname = "sampling.classroom"
     bl_label = "Classroom Preset"
@@ -205,5 +205,20 @@ class SAMPLING_OT_classroom(PresetOperator, bpy.types.Operator):
         return {"FINISHED"}
 
 
+class SAMPLING_OT_classroom_open(PresetOperator, bpy.types.Operator):
+    """Open a classroom preset as a live scene: camera, timeline and sampling settings ready"""
+
+    bl_idname = "sampling.classroom_open"
+    bl_label = "Open Classroom Scene"
+
+    @reports_errors
+    def execute(self, context):
+        from .classroom import open_live
+
+        scene = open_live(self.preset, context)
+        self.report({"INFO"}, f"Sampling Lab: opened {scene.name}")
+        return {"FINISHED"}
+
+
 classes = (SAMPLING_OT_add_pattern, SAMPLING_OT_add_alias_scene, SAMPLING_OT_render, SAMPLING_OT_render_comparison,
-           SAMPLING_OT_build_board, SAMPLING_OT_export_board, SAMPLING_OT_classroom)
+           SAMPLING_OT_build_board, SAMPLING_OT_export_board, SAMPLING_OT_classroom, SAMPLING_OT_classroom_open)

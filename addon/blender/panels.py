@@ -93,7 +93,9 @@ class VIEW3D_PT_sampling_classroom(SidebarPanel, bpy.types.Panel):
 
         col = self.layout.column(align=True)
         for preset in PRESETS.values():
-            col.operator(ops.SAMPLING_OT_classroom.bl_idname, text=preset.title).preset = preset.name
+            row = col.row(align=True)
+            row.operator(ops.SAMPLING_OT_classroom.bl_idname, text=preset.title).preset = preset.name
+            row.operator(ops.SAMPLING_OT_classroom_open.bl_idname, text="", icon="SCENE_DATA").preset = preset.name
 
 
 class RENDER_PT_sampling_render(bpy.types.Panel):
