@@ -101,3 +101,29 @@ def test_settings_live_in_the_blend(ui):
     bpy.ops.wm.open_mainfile(filepath=str(path))
     s2 = bpy.context.scene.sampling_lab
     assert (s2.method, s2.spp, s2.mode, s2.filter) == ("poisson", 64, "rotate_shift", "mitchell")
+
+
+def test_method_parameters_in_the_ui_are_the_registrys(installed_addon, fresh_blender):
+    """Every UI parameter is generated from its registry Param: kind, range, default and description."""
+    import importlib
+    import math
+
+    registry = importlib.import_module(f"{installed_addon.__name__}.core.registry")
+    s = fresh_blender.context.scene.sampling_lab
+    kinds = {bool: "BOOLEAN", int: "INT", float: "FLOAT"}
+    for name, m in registry.METHODS.items():
+        props = getattr(s.params, name).bl_rna.properties
+        for p in m.params:
+            if p.kind not in kinds:
+                assert p.name not in props, (name, p.name)  # arrays (a density map) stay API-only
+                continue
+            prop = props[p.name]
+            assert (prop.type, prop.description) == (kinds[p.kind], p.description), (name, p.name)
+            if p.kind is not bool:
+                for bound, value in (("hard_min", p.minimum), ("hard_max", p.maximum)):
+                    if value is not None:
+                        assert getattr(prop, bound) == pytest.approx(value, rel=1e-6), (name, p.name, bound)
+            if p.default is not None:
+                assert prop.default == pytest.approx(p.default), (name, p.name)
+            assert (p.optional and p.default is None) == (f"use_{p.name}" in props), (name, p.name)
+    assert s.params.poisson.bl_rna.properties["radius"].hard_max == pytest.approx(math.sqrt(10), rel=1e-6)
