@@ -10,17 +10,17 @@ Python version into a path: bundled folders are found through ``bpy.utils`` and 
    ``file_format = 'OPEN_EXR_MULTILAYER'``.
 3. ``ensure_oslquery()``: the module build (``pip install bpy``) keeps oslquery in its bundled
    ``python/lib/python3.X/site-packages``, off ``sys.path``; a real Blender has it on ``sys.path``.
-4. ``camera_textures_agree(...)``: the film camera's ``texture()`` of the positions EXR reads the
-   file on 4.5, 5.0 and 5.1 but reads 0, with no error, on 5.2 and 5.3 in the evaluator's set-up
-   (measured; a bare probe scene on 5.3 did read it, so no version test can stand in). Each
-   evaluator renders 16 probe points through both routes once and uses the texture route only
-   where it agrees with the route that bakes the positions into the shader.
+4. ``osl_texture_rows_bottom_up(...)``: OSL ``texture(name, s, t)`` has t = 0 at the file's top
+   row on 4.5, 5.0 and 5.1 and at its bottom row on 5.2 and 5.3 (measured: the film camera read
+   other pixels' positions, 28 % of the fence's samples wrong). Probed once per process with a
+   4x4 texture; the film camera takes the answer as its ``flip_v`` parameter.
 5. ``extension_cli()`` / ``extensions_site_packages()``: Blender's extension builder and the folder
    the installer unpacks wheels into, found through ``bpy.utils`` and ``sys.path``.
 """
 
 from __future__ import annotations
 
+import functools
 import os
 import sys
 from pathlib import Path
@@ -90,12 +90,66 @@ def extensions_site_packages() -> Path | None:
 
 
 
-def camera_textures_agree(texture_values, baked_values, tolerance: float = 1e-4) -> bool | None:
-    """Difference 4: does the texture route give the values the baked route gives? None when the
-    probe points all see the same value (a uniform scene cannot tell the routes apart)."""
+
+_ORIENTATION_SHADER = """shader texture_orientation_probe(string tex = "",
+    output point position = point(0, 0, 0), output vector direction = vector(0, 0, 1),
+    output color throughput = color(1, 1, 1))
+{
+    throughput = texture(tex, 0.5, 0.125, "interp", "closest", "wrap", "clamp");
+}
+"""
+
+
+@functools.cache
+def osl_texture_rows_bottom_up(render_still, write_texture) -> bool:
+    """Difference 4: True where OSL ``texture(name, s, t)`` puts t = 0 at the image's bottom row.
+
+    Probed once per process: a camera shader looks up t = 0.125 of a 4x4 float EXR whose top row
+    is 1 and other rows 0, seen against a white world. ``write_texture(path, rgba)`` writes the EXR
+    (rows top-down); ``render_still(scene)`` renders the 4x4 probe scene and returns its pixels."""
+    import tempfile
+
     import numpy as np
 
-    texture_values, baked_values = np.asarray(texture_values), np.asarray(baked_values)
-    if np.ptp(baked_values, axis=0).max() <= tolerance:
-        return None
-    return bool(np.abs(texture_values - baked_values).max() <= tolerance)
+    scene = bpy.data.scenes.new("sampling_lab_texture_probe")
+    world = bpy.data.worlds.new("sampling_lab_texture_probe")
+    text = bpy.data.texts.new("sampling_lab_texture_probe.osl")
+    data = bpy.data.cameras.new("sampling_lab_texture_probe")
+    obj = bpy.data.objects.new("sampling_lab_texture_probe", data)
+    folder = Path(tempfile.mkdtemp(prefix="sampling_lab_probe_"))
+    try:
+        scene.render.engine = "CYCLES"
+        scene.cycles.device, scene.cycles.samples, scene.cycles.shading_system = "CPU", 1, False
+        scene.render.resolution_x = scene.render.resolution_y = 4
+        scene.render.resolution_percentage = 100
+        bg = node_tree(world).nodes.get("Background")
+        bg.inputs["Color"].default_value, bg.inputs["Strength"].default_value = (1, 1, 1, 1), 1.0
+        scene.world = world
+        rgba = np.zeros((4, 4, 4), np.float32)
+        rgba[0] = 1.0  # the top row
+        tex = folder / "probe.exr"
+        write_texture(tex, rgba)
+        ensure_oslquery()
+        text.from_string(_ORIENTATION_SHADER)
+        data.type, data.custom_mode = "CUSTOM", "INTERNAL"
+        data.custom_shader = text
+        import cycles.osl  # noqa: F401  (Blender's own Cycles add-on)
+
+        if not cycles.osl.update_custom_camera_shader(data, lambda kind, msg: None):
+            raise RuntimeError("film camera: the texture-orientation probe did not compile")
+        data.cycles_custom["tex"] = str(tex)
+        scene.collection.objects.link(obj)
+        scene.camera = obj
+        value = float(np.asarray(render_still(scene))[..., 0].mean())
+        if 0.2 < value < 0.8 or not np.isfinite(value):
+            raise RuntimeError(f"film camera: the texture-orientation probe read {value:.3f}, neither row")
+        return value < 0.5
+    finally:
+        bpy.data.objects.remove(obj)
+        bpy.data.cameras.remove(data)
+        bpy.data.texts.remove(text)
+        bpy.data.scenes.remove(scene)
+        bpy.data.worlds.remove(world)
+        for f in folder.glob("*"):
+            f.unlink()
+        folder.rmdir()

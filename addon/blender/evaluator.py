@@ -99,6 +99,22 @@ def effective_resolution(scene) -> tuple[int, int]:
             max(1, r.resolution_y * r.resolution_percentage // 100))
 
 
+def _render_probe(scene) -> np.ndarray:
+    """Render a small probe scene (compat.osl_texture_rows_bottom_up) and read its pixels."""
+    img = scene.render.image_settings
+    img.file_format, img.color_depth, img.exr_codec = "OPEN_EXR", "32", "NONE"
+    folder = scratch_dir()
+    path = folder / "probe.exr"
+    scene.render.filepath = str(path)
+    try:
+        with quiet_stdout(), bpy.context.temp_override(scene=scene):
+            bpy.ops.render.render(write_still=True)
+        return read_exr(path)[0]
+    finally:
+        path.unlink(missing_ok=True)
+        folder.rmdir()
+
+
 class CyclesEvaluator:
     """Use as a context manager around renders of one scene; the scene is restored afterwards."""
 
@@ -118,7 +134,6 @@ class CyclesEvaluator:
         self._cameras = {}
         self._sources = {}
         self._pattern_source = (None, "")
-        self._textures_ok: bool | None = None  # compat difference 4, probed on first use
 
     # -- set-up --------------------------------------------------------------------------
     def __enter__(self):
@@ -278,8 +293,6 @@ class CyclesEvaluator:
         the strip so that a batch of whole frames maps tile by tile (see render_passes).
         """
         n = len(pixel_xy)
-        if not self._texture_route_works(frame, subframe):
-            return self._render_points_baked(pixel_xy, offsets, frame, subframe, with_ids)
         if layout is None:  # Blender renders at least 4 x 4 pixels
             side = min(MAX_SIDE, max(MIN_SIDE, int(math.ceil(math.sqrt(n)))))
             layout = (side, max(MIN_SIDE, int(math.ceil(n / side))))
@@ -294,7 +307,8 @@ class CyclesEvaluator:
         tex_path = self.scratch / f"positions_{self.counter}.exr"  # unique path: the texture cache is sticky
         write_positions_exr(tex_path, tex.reshape(h, w, 4))
         self.timing["write_positions"] += time.perf_counter() - t
-        self._custom_camera("positions", _film_camera_source(), {"positions": str(tex_path)})
+        flip = compat.osl_texture_rows_bottom_up(_render_probe, write_positions_exr)
+        self._custom_camera("positions", _film_camera_source(), {"positions": str(tex_path), "flip_v": int(flip)})
         r = self.scene.render
         saved = (r.resolution_x, r.resolution_y)
         r.resolution_x, r.resolution_y = w, h
@@ -307,53 +321,6 @@ class CyclesEvaluator:
             r.resolution_x, r.resolution_y = saved
             tex_path.unlink(missing_ok=True)
         return pixels.reshape(h * w, -1)[:n]
-
-    def _texture_route_works(self, frame, subframe) -> bool:
-        """Compat difference 4: probe 16 film positions through the texture and the baked route."""
-        if self._textures_ok is None:
-            g = (np.arange(4) + 0.5) / 4
-            gx, gy = np.meshgrid(g * self.width, g * self.height)
-            xy = np.stack([gx.ravel(), gy.ravel()], 1)
-            pix = np.minimum(np.floor(xy), [self.width - 1, self.height - 1]).astype(np.int64)
-            off = np.full_like(xy, 0.37)
-            self._textures_ok = False  # render_points below must not probe again
-            baked = self._render_points_baked(pix, off, frame, subframe, False)
-            self._textures_ok = True
-            texture = self.render_points(pix, off, frame, subframe)
-            self._textures_ok = compat.camera_textures_agree(texture, baked)
-            if self._textures_ok is None:
-                self._textures_ok = False  # a uniform view: the baked route is right whatever the line
-        return self._textures_ok
-
-    def _render_points_baked(self, pixel_xy, offsets, frame, subframe, with_ids: bool):
-        """render_points where camera shaders read no textures: positions baked into the shader,
-        MAX_BAKED_POINTS a render (compat difference 4; ~10 us a point against ~0.2 us)."""
-        from .pattern_camera import MAX_BAKED_POINTS, baked_points_source
-
-        pixel_xy = np.asarray(pixel_xy)
-        offsets = np.asarray(offsets, dtype=np.float64)
-        values, ids = [], []
-        for start in range(0, len(pixel_xy), MAX_BAKED_POINTS):
-            stop = min(len(pixel_xy), start + MAX_BAKED_POINTS)
-            n = stop - start
-            w = min(MAX_SIDE, max(MIN_SIDE, int(math.ceil(math.sqrt(n)))))
-            h = max(MIN_SIDE, int(math.ceil(n / w)))
-            source = baked_points_source(pixel_xy[start:stop], offsets[start:stop])
-            self._custom_camera("baked", source, {"render_width": w, "render_height": h})
-            r = self.scene.render
-            saved = (r.resolution_x, r.resolution_y)
-            r.resolution_x, r.resolution_y = w, h
-            try:
-                if with_ids:
-                    pixels, hit = self._render(frame, subframe, with_ids=True)
-                    ids.append(hit.reshape(h * w, 3)[:n])
-                else:
-                    pixels = self._render(frame, subframe)
-            finally:
-                r.resolution_x, r.resolution_y = saved
-            values.append(pixels.reshape(h * w, -1)[:n])
-        out = np.concatenate(values) if values else np.zeros((0, 3), np.float32)
-        return (out, np.concatenate(ids)) if with_ids else out
 
     def passes_per_batch(self) -> int:
         return max(1, min(MAX_BATCH_PIXELS // (self.width * self.height), (MAX_SIDE // self.width)
