@@ -7,6 +7,8 @@
 from __future__ import annotations
 
 import argparse
+import os
+import sys
 from pathlib import Path
 
 import _cli
@@ -15,8 +17,13 @@ MAX_MAGNIFY = 32
 MAX_BOARD_SIDE = 16384
 
 
-def progress(state) -> None:
-    _cli.progress_write(f"\r  pass {state['pass']}/{state['passes']}  ETA {state['eta_s']:.1f} s   ")
+def _bar(total: int, quiet: bool):
+    """One tqdm progress bar with ETA on stderr; silent with --quiet, when stderr is not a terminal
+    or when CI is set (logs get the per-render lines only)."""
+    from tqdm import tqdm
+
+    silent = quiet or not sys.stderr.isatty() or os.environ.get("CI", "").lower() in ("1", "true", "yes")
+    return tqdm(total=total, unit="pass", desc="  renders", disable=silent, dynamic_ncols=True, leave=False)
 
 
 def make_reference(spec, evaluator, out, reference_spp):
@@ -120,17 +127,27 @@ def run_scene(args, pairs=None):
         scene = build_scene(spec)
         evaluator = CyclesEvaluator(scene)
     records = []
-    with evaluator:
+    plan = pairs or [(m, k) for k in spps for m in methods]
+    bar = _bar(sum(k for _, k in plan), args.quiet)  # one bar over every pass of every render, with ETA
+    done = 0
+
+    def step(state) -> None:
+        bar.n = done + state["pass"]
+        bar.refresh()
+
+    with evaluator, bar:
         reference = make_reference(spec, evaluator, out, args.reference_spp)
         for record in run_comparison(spec.source or spec.name, methods, spps, out, evaluator, reference, mode=args.mode,
                                      filter_name=args.filter, seed=args.seed, width=spec.width, height=spec.height,
-                                     pairs=pairs, progress=None if args.quiet else progress):
+                                     pairs=pairs, progress=None if args.quiet else step):
             records.append(record)
+            done += record["spec"]["spp"]
+            bar.n = done
+            bar.refresh()
             if not args.quiet:
                 e = record["errors"]
-                _cli.progress_write(f"\r  {record['spec']['method']:>15} {record['spec']['spp']:>5} spp  "
-                                    f"RMSE {e['rmse']:.4f}  dE {e['delta_e_mean']:.2f}  "
-                                    f"{record['timing_s']['total']:.2f} s\n")
+                bar.write(f"  {record['spec']['method']:>15} {record['spec']['spp']:>5} spp  RMSE {e['rmse']:.4f}  "
+                          f"dE {e['delta_e_mean']:.2f}  {record['timing_s']['total']:.2f} s", file=sys.stderr)
     export(args, out)
     return records
 
