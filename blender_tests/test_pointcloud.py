@@ -31,7 +31,9 @@ def test_point_cloud_attributes_render_and_update(installed_addon, fresh_blender
     scene.render.engine = "CYCLES"
     scene.render.resolution_x = scene.render.resolution_y = 64
     scene.world = bpy.data.worlds.new("black")
-    scene.world.node_tree.nodes["Background"].inputs["Color"].default_value = (0, 0, 0, 1)
+    from addon.blender.compat import node_tree
+
+    node_tree(scene.world).nodes["Background"].inputs["Color"].default_value = (0, 0, 0, 1)
     with CyclesEvaluator(scene) as ev:
         image = ev.render_native(4, "BOX")
     lit = (image.max(axis=2) > 0.05).mean()

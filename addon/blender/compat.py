@@ -14,7 +14,9 @@ Python version into a path: bundled folders are found through ``bpy.utils`` and 
    row on 4.5, 5.0 and 5.1 and at its bottom row on 5.2 and 5.3 (measured: the film camera read
    other pixels' positions, 28 % of the fence's samples wrong). Probed once per process with a
    4x4 texture; the film camera takes the answer as its ``flip_v`` parameter.
-5. ``extension_cli()`` / ``extensions_site_packages()``: Blender's extension builder and the folder
+5. ``index_pass_names``: multilayer EXR channels of the object and material index passes are
+   ``ViewLayer.Object Index.X`` / ``Material Index`` from 5.0 on and ``IndexOB`` / ``IndexMA`` in 4.5.
+6. ``extension_cli()`` / ``extensions_site_packages()``: Blender's extension builder and the folder
    the installer unpacks wheels into, found through ``bpy.utils`` and ``sys.path``.
 """
 
@@ -51,6 +53,19 @@ def set_multilayer_exr(image_settings, keep) -> None:
         keep(image_settings, "media_type", "MULTI_LAYER_IMAGE")
     else:  # 4.5
         keep(image_settings, "file_format", "OPEN_EXR_MULTILAYER")
+
+
+# Difference 5: the index passes' names in a multilayer EXR, newest first.
+INDEX_PASS_NAMES = {"object": ("Object Index", "IndexOB"), "material": ("Material Index", "IndexMA")}
+
+
+def find_pass(planes: dict, names: tuple[str, ...]):
+    """The plane ``<layer>.<name>.X`` of the first name present, else None."""
+    for name in names:
+        for key, value in planes.items():
+            if key.endswith(f".{name}.X"):
+                return value
+    return None
 
 
 def bundled_site_packages() -> list[Path]:

@@ -211,8 +211,10 @@ class CyclesEvaluator:
             planes = read_exr_planes(path)
             pixels = next(v for k, v in planes.items() if k.endswith("Combined"))[..., :3]
             shape = pixels.shape[:2]
-            ids = np.stack([next((v for k, v in planes.items() if k.endswith(f"{name}.X")), np.zeros(shape))
-                            for name in ("Object Index", "Material Index", "sampling_lab_signature")], axis=-1)
+            names = (compat.INDEX_PASS_NAMES["object"], compat.INDEX_PASS_NAMES["material"],
+                     ("sampling_lab_signature",))
+            found = [compat.find_pass(planes, n) for n in names]
+            ids = np.stack([np.zeros(shape) if v is None else v for v in found], axis=-1)
         else:
             pixels, _ = read_exr(path)
         path.unlink(missing_ok=True)
