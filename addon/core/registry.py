@@ -91,6 +91,7 @@ class Method:
     # pattern camera alike, instead of a table per pixel (2-D, default parameters).
     hashed_in_camera: bool = False
     in_default_study: bool = True  # part of the study's default method list
+    max_n: int = MAX_POINTS  # largest n whose time and memory stay bounded (best candidate grows faster than n)
 
     def to_json(self) -> dict:
         return {
@@ -141,7 +142,7 @@ METHODS: dict[str, Method] = {m.name: m for m in [
                    Param("toroidal", bool, True, description="distances wrap around the unit square"),
                    Param("density", np.ndarray, None, description="weight map (rows top-down): denser where "
                          "larger, a non-uniform metric", optional=True)),
-           progressive=True, family="blue-noise", cached=_bc.cached_or_none),
+           progressive=True, family="blue-noise", cached=_bc.cached_or_none, max_n=1 << 20),
     Method("sobol", "Sobol (scrambled)", "scipy's scrambled Sobol' (LMS + digital shift), Cycles' baseline",
            _p.sobol, progressive=True, max_dim=10, family="low-discrepancy"),
     Method("sobol_owen", "Sobol (Owen, Burley)",
@@ -179,6 +180,8 @@ def check_n(m: Method, n, dim: int) -> int | None:
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= MAX_POINTS:
         raise ValueError(f"n: must be an integer in [1, {MAX_POINTS}], got {n!r}")
     n = int(n)
+    if n > m.max_n:
+        raise ValueError(f"n: {m.name} allows n in [1, {m.max_n}] (its time and memory grow faster than n), got {n}")
     if m.n_rule == "power" and _p.grid_side(n, dim) is None:
         raise ValueError(f"n: {m.name} in {dim}-D needs {allowed_n_text(dim, n)}, got {n}")
     return n
@@ -233,6 +236,8 @@ def generate(name: str, n: int | None, *, dim: int = 2, seed: int = 0, **params)
         points = m.cached(n, dim, seed, **values) if m.cached is not None else None
     except (OSError, ValueError, EOFError):  # an unreadable or unwritable cache costs a recomputation
         points = None
+    except MemoryError:
+        points = None  # computed below, where a MemoryError becomes a ValueError
     if points is not None and np.shape(points) != (n, dim):
         points = None
     try:
