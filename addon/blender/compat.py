@@ -10,10 +10,11 @@ Python version into a path: bundled folders are found through ``bpy.utils`` and 
    ``file_format = 'OPEN_EXR_MULTILAYER'``.
 3. ``ensure_oslquery()``: the module build (``pip install bpy``) keeps oslquery in its bundled
    ``python/lib/python3.X/site-packages``, off ``sys.path``; a real Blender has it on ``sys.path``.
-4. ``osl_texture_rows_bottom_up(...)``: OSL ``texture(name, s, t)`` has t = 0 at the file's top
-   row on 4.5, 5.0 and 5.1 and at its bottom row on 5.2 and 5.3 (measured: the film camera read
-   other pixels' positions, 28 % of the fence's samples wrong). Probed once per process with a
-   4x4 texture; the film camera takes the answer as its ``flip_v`` parameter.
+4. ``osl_texture_rows_bottom_up(...)``: OSL ``texture(name, s, t)`` in a camera shader has t = 0 at
+   the file's top row on 4.5, 5.0 and 5.1 and at its bottom row on 5.2 and 5.3, and there it also
+   blends neighbouring texels despite ``"interp", "closest"`` (measured: the film camera read other
+   pixels' positions, 28 % of the fence's samples wrong, then 4e-4 px off). Probed once per process
+   with a 4x4 texture; the film camera takes the answer as ``flip_v`` and looks up exact texel centres.
 5. ``index_pass_names``: multilayer EXR channels of the object and material index passes are
    ``ViewLayer.Object Index.X`` / ``Material Index`` from 5.0 on and ``IndexOB`` / ``IndexMA`` in 4.5.
 6. ``extension_cli()`` / ``extensions_site_packages()``: Blender's extension builder and the folder

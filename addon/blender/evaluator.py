@@ -310,7 +310,8 @@ class CyclesEvaluator:
         write_positions_exr(tex_path, tex.reshape(h, w, 4))
         self.timing["write_positions"] += time.perf_counter() - t
         flip = compat.osl_texture_rows_bottom_up(_render_probe, write_positions_exr)
-        self._custom_camera("positions", _film_camera_source(), {"positions": str(tex_path), "flip_v": int(flip)})
+        self._custom_camera("positions", _film_camera_source(), {"positions": str(tex_path), "flip_v": int(flip),
+                                                                 "texture_width": w, "texture_height": h})
         r = self.scene.render
         saved = (r.resolution_x, r.resolution_y)
         r.resolution_x, r.resolution_y = w, h
