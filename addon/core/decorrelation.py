@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from .hashing import lowbias32
 from .registry import METHODS, check_params, check_seed, generate, generate_many, method
 from .unit_interval import clamp_unit
 
@@ -32,13 +33,7 @@ SQUARE_SYMMETRIES = np.array([
 
 def mix32(x) -> np.ndarray:
     """A 32-bit integer finalizer (lowbias32); wraps like the shader's int arithmetic."""
-    x = np.asarray(x, dtype=np.uint32).copy()
-    x ^= x >> np.uint32(16)
-    x *= np.uint32(0x7FEB352D)
-    x ^= x >> np.uint32(15)
-    x *= np.uint32(0x846CA68B)
-    x ^= x >> np.uint32(16)
-    return x
+    return lowbias32(x)
 
 
 def seed_key(seed: int) -> int:

@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .hashing import murmur3_fmix32
+
 MAX_DIM = 10
 BITS = 32
 
@@ -96,14 +98,7 @@ def hash_combine(seed, v) -> np.ndarray:
 
 def hash32(x) -> np.ndarray:
     """The murmur3 32-bit finalizer (Burley 2020's hash)."""
-    x = _u32(x).copy()
-    with np.errstate(over="ignore"):
-        x ^= x >> np.uint32(16)
-        x *= np.uint32(0x85EBCA6B)
-        x ^= x >> np.uint32(13)
-        x *= np.uint32(0xC2B2AE35)
-        x ^= x >> np.uint32(16)
-    return x
+    return murmur3_fmix32(x)
 
 
 def dimension_seed(seed, d: int) -> np.ndarray:

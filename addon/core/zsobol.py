@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .hashing import pbrt_mix_bits
+
 # pbrt-v4 samplers.h, ZSobolSampler::GetSampleIndex: the 24 permutations of four digits.
 PERMUTATIONS = np.array([
     [0, 1, 2, 3], [0, 1, 3, 2], [0, 2, 1, 3], [0, 2, 3, 1], [0, 3, 2, 1], [0, 3, 1, 2],
@@ -35,14 +37,7 @@ INDEX_BITS = 32
 
 def mix_bits(v) -> np.ndarray:
     """pbrt-v4's MixBits (64-bit finalizer)."""
-    v = np.asarray(v, dtype=np.uint64).copy()
-    with np.errstate(over="ignore"):
-        v ^= v >> np.uint64(31)
-        v *= np.uint64(0x7FB5D329728EA185)
-        v ^= v >> np.uint64(27)
-        v *= np.uint64(0x81DADEF4BC2DD44D)
-        v ^= v >> np.uint64(33)
-    return v
+    return pbrt_mix_bits(v)
 
 
 def _spread_bits(v: np.ndarray) -> np.ndarray:
