@@ -210,3 +210,18 @@ def test_board_with_scenes_as_rows(tmp_path):
                           "--evaluator", "twin", "--spp", "1,4", "--out", str(tmp_path / "bad")],
                          capture_output=True, text=True)
     assert bad.returncode == 2 and "give one spp value" in bad.stderr
+
+
+def test_board_with_one_error_scale_per_tile(results, fresh_blender):
+    from addon.blender.board import build_board
+
+    scene, placements, labels = build_board(results, error_scale="per_tile", name="per tile")
+    drawn = json.loads(scene["sampling_lab_board"])
+    assert drawn["error_scale"] == {"mode": "per_tile", "min": 0.0, "max": None}
+    texts = {o.name: o.data.body for o in scene.objects if o.type == "FONT"}
+    assert texts["reference key0"] == "mean |error|, per tile"
+    for name in ("regular_1", "jitter_16"):
+        assert texts[f"{name} error scale"] == labels[name][2] == f"error scale 0 .. {labels[name][2].split()[-1]}"
+        assert float(labels[name][2].split()[-1]) > 0
+    with pytest.raises(ValueError, match="error-scale: must be shared or per_tile"):
+        build_board(results, error_scale="log")

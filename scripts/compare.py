@@ -100,7 +100,7 @@ def export(args, out: Path) -> None:
         return
     from addon.blender.board import build_board, export_board
 
-    board, _, _ = build_board(out, magnify=args.magnify)
+    board, _, _ = build_board(out, magnify=args.magnify, error_scale=getattr(args, "error_scale", "shared"))
     export_board(board, out / "board.png", out / "board.blend")
     print(f"==> wrote {out / 'board.png'} and {out / 'board.blend'}")
 
@@ -165,6 +165,8 @@ def add_arguments(p, methods="jitter,halton,poisson", spp="1,16", scene="checker
     p.add_argument("--evaluator", default="cycles", choices=("cycles", "twin"))
     p.add_argument("--reference-spp", type=int, default=4096)
     p.add_argument("--magnify", type=int, default=None, help="board magnification (default: fit 1920x1080)")
+    p.add_argument("--error-scale", default="shared", choices=("shared", "per_tile"),
+                   help="board error maps: one colour scale for all tiles (its range printed) or one per tile")
     p.add_argument("--no-board", action="store_true")
     p.add_argument("--quiet", action="store_true")
     p.add_argument("--out", required=True)

@@ -127,7 +127,7 @@ def _result_lines(rec: dict, arrangement: str | None, per_tile: tuple[float, flo
         line1 = f"{spec['scene']}: {line1}"
     line2 = f"RMSE {errors['rmse']:.4f}  dE {errors['delta_e_mean']:.2f}  {seconds:.2f} s"
     if per_tile is not None:
-        line2 += f"  err<={per_tile[1]:.2g}"
+        return [line1, line2, f"error scale 0 .. {per_tile[1]:.3g}"]
     return [line1, line2]
 
 
@@ -238,7 +238,7 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
                                   sp.y + (sp.height - spec_img.shape[0]) // 2, spec_img.shape[1],
                                   spec_img.shape[0]))
         labels[key_name] = tuple(it.lines)
-    names = {"line1": "label", "line2": "figures"}
+    names = {"line1": "label", "line2": "figures", "line3": "error scale"}
     for lab in plan.labels:
         obj_name = "Board title" if lab.key == "board" else f"{lab.key} {names.get(lab.part, lab.part)}"
         texts[obj_name] = _text(scene, obj_name, lab, ink)

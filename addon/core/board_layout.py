@@ -35,6 +35,7 @@ CHAR_WIDTH = 0.56  # a generous average advance of Blender's UI font, in font si
 LINE = 1.3  # line pitch, in font sizes
 INSET_FACTOR = 10  # the inset shows pixels as 10 x 10 blocks (at least 6 when tiles are small)
 MIN_INSET_FACTOR = 6
+MAX_LINES = 3  # label lines under a tile
 
 
 @dataclass
@@ -114,17 +115,17 @@ class _Geometry:
     img_h: int
 
 
-def _geometry(w: int, h: int, m: int, label: int, chars: int = 0) -> _Geometry:
+def _geometry(w: int, h: int, m: int, label: int, chars: int = 0, lines: int = 2) -> _Geometry:
     img_w, img_h = w * m, h * m
     column = 2 * img_h + GAP  # image + gap + error map
     side = max(24, (column - 2 * GAP) // 3)
     tile_w = max(img_w + GAP + side, math.ceil(CHAR_WIDTH * label * chars))  # the labels fit the tile
-    tile_h = column + GAP + _label_block(label)
+    tile_h = column + GAP + _label_block(label, lines)
     return _Geometry(m, side, tile_w, tile_h, img_w, img_h)
 
 
-def _label_block(label: int) -> int:
-    return math.ceil(2 * LINE * label)
+def _label_block(label: int, lines: int = 2) -> int:
+    return math.ceil(lines * LINE * label)
 
 
 def _title_block(label: int) -> int:
@@ -148,7 +149,9 @@ def plan_board(items: list[Item], title: str, *, key: dict | None = None, magnif
     h = max(it.height for it in items)
     fixed = all(it.cell is not None for it in items)
     label = math.ceil(LABEL_FRACTION * min_size[1])
-    chars = max(len(line) for it in items for line in it.lines[:2]) if any(it.lines for it in items) else 0
+    chars = max((len(line) for it in items for line in it.lines[:MAX_LINES]), default=0)
+    lines = max(2, min(MAX_LINES, max(len(it.lines) for it in items)))
+    fallback: tuple | None = None
     # Content too large for the frame grows the frame (16:9 kept) and with it the labels, until it fits.
     for step in range(16):
         frame = (round(min_size[0] * 1.2 ** step), round(min_size[1] * 1.2 ** step))
@@ -162,9 +165,11 @@ def plan_board(items: list[Item], title: str, *, key: dict | None = None, magnif
             nrows = 1 + max(r for _, r in cells.values())
             holes = ncols * nrows - len(items)
             for m in ([magnify] if magnify else range(max_magnify, 0, -1)):
-                g = _geometry(w, h, m, label, chars)
+                g = _geometry(w, h, m, label, chars, lines)
                 need_w = 2 * MARGIN + ncols * g.tile_w + (ncols - 1) * CELL_GAP
                 need_h = 2 * MARGIN + _title_block(label) + nrows * g.tile_h + (nrows - 1) * CELL_GAP
+                if fallback is None or need_w * need_h < fallback[0]:
+                    fallback = (need_w * need_h, label, (g, cells, ncols, nrows, need_w, need_h))
                 if need_w <= frame[0] and need_h <= frame[1]:
                     used = (ncols * g.tile_w * nrows * g.tile_h) / (frame[0] * frame[1])
                     # Prefer bigger pixels, then at most one free cell, then a fuller frame.
@@ -174,9 +179,11 @@ def plan_board(items: list[Item], title: str, *, key: dict | None = None, magnif
                     break
         if best is not None:
             break
-    if best is None:
-        raise ValueError(f"board: {len(items)} tiles of {w}x{h} px do not fit a board of {frame[0]}x{frame[1]}")
-    _, g, cells, ncols, nrows, need_w, need_h = best
+    if best is not None:
+        _, g, cells, ncols, nrows, need_w, need_h = best
+    else:  # labels too long for any frame: the board takes the size the content needs
+        assert fallback is not None
+        _, label, (g, cells, ncols, nrows, need_w, need_h) = fallback
     # A grown frame shrinks back to its content (never below the minimum): labels stay >= 2 %.
     board_w, board_h = max(min_size[0], need_w), max(min_size[1], need_h)
     return _place(items, title, key or {}, g, cells, ncols, nrows, board_w, board_h, need_w, need_h, label, w, h)
@@ -217,7 +224,7 @@ def _place(items, title, key, g: _Geometry, cells, ncols, nrows, board_w, board_
             boxes += kb
             labels += kl
         ty = y0 + 2 * g.img_h + 2 * GAP
-        for i, text in enumerate(it.lines[:2]):
+        for i, text in enumerate(it.lines[:MAX_LINES]):
             labels.append(Label(it.key, f"line{i + 1}", text, x0, ty + round(i * LINE * label), label))
     return BoardPlan(board_w, board_h, g.m, ncols, nrows, (g.tile_w, g.tile_h), label, window, inset_factor,
                      boxes, labels, cells, origins)
