@@ -375,6 +375,7 @@ def _add(name: str, title: str, run: Callable, caption: str = "", live: dict | N
 
 
 _ALL_FRAMES = list(range(1, 49))
+_WHEEL_FRAMES = list(range(1, 25))  # one second at 24 fps, looped (each frame renders 16 time samples)
 _add("checkerboard", "Checkerboard: 1 spp vs 256 spp jittering", _comparison("checkerboard", [
     ("1 spp (pixel centre)", {"method": "regular", "spp": 1, "mode": "shared"}),
     ("256 spp jittering", {"method": "jitter", "spp": 256, "mode": "shift"})]),
@@ -413,7 +414,7 @@ _add("flicker", "Slow motion: small objects flicker at 1 spp", _frames("small_ob
     "Objects smaller than a pixel moving 0.13 px per frame, in slow motion (6 frames/s): at 1 spp they blink "
     "on and off as they cross sample positions; with 16 samples in space and time they glide.",
     {"scene": "small_objects", "method": "regular", "spp": 1, "mode": "shared"})
-_add("wagon_wheel", "Wagon wheel: one time sample per frame vs 16", _frames("wagon_wheel", _ALL_FRAMES, [
+_add("wagon_wheel", "Wagon wheel: one time sample per frame vs 16", _frames("wagon_wheel", _WHEEL_FRAMES, [
     ("1 time sample", {"method": "jitter", "spp": 16, "mode": "shift"}),
     ("16 time samples", {"method": "jitter", "spp": 64, "mode": "shift", "time_samples": 16})],
     strip=list(range(10, 18)), fps=24, small_frames=list(range(10, 16))),
