@@ -308,6 +308,8 @@ def test_small_study_records_error_spectra_and_orders_rmse(tmp_path):
         assert abs(r["error_low_fraction_white"] - np.pi / 16) < 0.02
     summary = (tmp_path / "summary.md").read_text()
     assert "Order of RMSE at 16 spp" in summary and "| edge | 5 |" in summary
+    assert "| Ahmed & Wonka 2020: ... and a blue error spectrum (sobol_owen@zsobol / sobol_owen, error_blueness) " \
+           "| edge | 16 |" in summary
     bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), "--scenes", "edge", "--methods",
                           "cycles_native:BLUE_NOISE", "--out", str(tmp_path / "bad")], capture_output=True, text=True)
     assert bad.returncode == 2 and "needs --evaluator cycles" in bad.stderr and len(bad.stderr.splitlines()) == 1

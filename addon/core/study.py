@@ -135,6 +135,37 @@ def order_lines(records: list[dict], spps=(16, 256)) -> list[str]:
     return lines
 
 
+# What the papers report, and the rows of the study that test it: (claim, row a, row b, metric, expected a/b).
+CLAIMS = (
+    ("Burley 2020: at 16 spp Owen-scrambled Sobol' beats the randomly digit-shifted variant",
+     "sobol_owen", "sobol", "rmse", "< 1"),
+    ("Christensen et al. 2018: pmj02 is as low in error as Owen-scrambled Sobol'",
+     "pmj02", "sobol_owen", "rmse", "~ 1"),
+    ("Ahmed & Wonka 2020: zsobol has the RMSE of its base sampler", "sobol_owen@zsobol", "sobol_owen", "rmse", "~ 1"),
+    ("Ahmed & Wonka 2020: ... and a blue error spectrum", "sobol_owen@zsobol", "sobol_owen", "error_blueness", "< 1"),
+)
+
+
+def literature_lines(records: list[dict], spps=(16, 256)) -> list[str]:
+    """Markdown: each claim of CLAIMS measured per scene and spp as the ratio of mean metrics (row a / row b)."""
+    by: dict = {}
+    for r in records:
+        by.setdefault((r["scene"], r["spp"], r["method"]), []).append(r)
+    lines = ["", "What the papers claim, measured here (ratio of means over seeds, row a / row b)", "",
+             "| claim | scene | spp | a / b | expected |", "|---|---|---|---|---|"]
+    found = False
+    for claim, a, b, metric, expected in CLAIMS:
+        for scene in sorted({k[0] for k in by}):
+            for spp in spps:
+                ra, rb = by.get((scene, spp, a)), by.get((scene, spp, b))
+                if not ra or not rb or any(metric not in r for r in ra + rb):
+                    continue
+                ratio = float(np.mean([r[metric] for r in ra]) / max(np.mean([r[metric] for r in rb]), 1e-300))
+                lines.append(f"| {claim} ({a} / {b}, {metric}) | {scene} | {spp} | {ratio:.2f} | {expected} |")
+                found = True
+    return lines if found else []
+
+
 def load_points(path: Path) -> list[dict]:
     if not Path(path).is_file():
         return []
@@ -203,5 +234,6 @@ def write_outputs(records: list[dict], out: Path, target: float) -> dict:
     lines += [f"| {s['scene']} | {s['method']} | {s['slope']:.3f} | ±{s['ci95']:.3f} | {s['points']} |"
               for s in slopes]
     lines += order_lines(records)
+    lines += literature_lines(records)
     (out / "summary.md").write_text("\n".join(lines) + "\n")
     return {"slopes": slopes, "winners": winners}
