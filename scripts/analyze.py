@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import _cli
@@ -20,7 +21,9 @@ def load_points(path: Path) -> np.ndarray:
         if path.suffix == ".npy":
             points = np.load(path, allow_pickle=False)
         else:
-            points = np.loadtxt(path, delimiter=",", ndmin=2)
+            with warnings.catch_warnings():  # an empty file is reported below, not warned about
+                warnings.simplefilter("ignore")
+                points = np.loadtxt(path, delimiter=",", ndmin=2)
     except (ValueError, OSError, EOFError) as exc:
         reason = " ".join(str(exc).split())[:160]
         raise _cli.UsageError(f"FILE: {path} is not a readable {path.suffix} point set ({reason})") from None

@@ -158,6 +158,8 @@ def main(args) -> int:
     else:
         registry.method(args.base)
     res = parse_resolution(args.resolution)
+    if args.scene.endswith(".blend") and args.evaluator == "twin":
+        raise _cli.UsageError("--evaluator twin needs a scene name, not a .blend")
     if args.frame is not None:
         _cli.check_int(args.frame, "--frame", -MAX_FRAME, MAX_FRAME)
     if args.method not in REFINEMENT:  # everything but the resolution checked before any file is touched

@@ -47,6 +47,11 @@ def check_out_file(path, suffixes: tuple[str, ...], name: str = "--out") -> Path
         raise ValueError(f"{name}: must end in {' or '.join(suffixes)}, got {path.name}")
     if path.is_dir():
         raise ValueError(f"{name}: {path} is a folder, not a file")
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise ValueError(f"{name}: {parent} is a file, so {path} cannot be written")
+            break
     check_out_dir(path.parent if str(path.parent) else Path("."), name)
     if path.exists() and not os.access(path, os.W_OK):
         raise ValueError(f"{name}: {path} exists and is read-only")

@@ -142,10 +142,14 @@ class Field:
         if self.choices:
             return f"one of {', '.join(map(repr, self.choices))}"
         if self.type != "rgb" and (self.minimum is not None or self.maximum is not None):
-            lo = "-inf" if self.minimum is None else f"{self.minimum:g}"
-            hi = "inf" if self.maximum is None else f"{self.maximum:g}"
+            lo = "-inf" if self.minimum is None else _num(self.minimum)
+            hi = "inf" if self.maximum is None else _num(self.maximum)
             what += f" in [{lo}, {hi}]"
         return what
+
+
+def _num(v) -> str:
+    return str(int(v)) if float(v).is_integer() and abs(v) < 1e7 else f"{v:g}"
 
 
 def _number_ok(value, f: Field) -> bool:
