@@ -225,3 +225,14 @@ def test_board_with_one_error_scale_per_tile(results, fresh_blender):
         assert float(labels[name][2].split()[-1]) > 0
     with pytest.raises(ValueError, match="error-scale: must be shared or per_tile"):
         build_board(results, error_scale="log")
+
+
+def test_label_lines_without_blender():
+    from addon.core.board_layout import reference_lines, result_lines
+
+    rec = {"spec": {"spp": 16, "scene": "edge"}, "label": "Halton", "errors": {"rmse": 0.01234, "delta_e_mean": 0.5},
+           "timing_s": {"total": 0.25}}
+    assert result_lines(rec, "grid", None) == ["Halton  16 spp", "RMSE 0.0123  dE 0.50  0.25 s"]
+    assert result_lines(rec, "scenes", (0.0, 0.4567))[::2] == ["edge: Halton  16 spp", "error scale 0 .. 0.457"]
+    assert reference_lines({"kind": "cycles_native_box", "spp": 4096}, None) == ["Reference", "Cycles BOX 4096 spp"]
+    assert reference_lines({"kind": "exact_box_integral"}, "edge") == ["edge: reference", "exact box integral"]

@@ -120,24 +120,6 @@ def _display_bytes(png: Path, linear: np.ndarray) -> np.ndarray:
     return srgb_bytes(linear)
 
 
-def _result_lines(rec: dict, arrangement: str | None, per_tile: tuple[float, float] | None) -> list[str]:
-    spec, errors, seconds = rec["spec"], rec["errors"], rec["timing_s"]["total"]
-    line1 = f"{rec['label']}  {spec['spp']} spp"
-    if arrangement == "scenes":
-        line1 = f"{spec['scene']}: {line1}"
-    line2 = f"RMSE {errors['rmse']:.4f}  dE {errors['delta_e_mean']:.2f}  {seconds:.2f} s"
-    if per_tile is not None:
-        return [line1, line2, f"error scale 0 .. {per_tile[1]:.3g}"]
-    return [line1, line2]
-
-
-def _reference_lines(how: dict, scene_name: str | None) -> list[str]:
-    kind = how.get("kind", "")
-    text = {"cycles_native_box": f"Cycles BOX {how.get('spp', '')} spp", "exact_box_integral": "exact box integral",
-            "twin_jitter_4096": "twin, jitter 4096 spp"}.get(kind, kind)
-    return [f"{scene_name}: reference" if scene_name else "Reference", text]
-
-
 def build_board(results_dir, *, magnify: int | None = None, name: str = "SamplingLab Board",
                 error_scale: str = "shared"):
     """Build the board scene from a results folder; returns (scene, placements, labels).
@@ -174,15 +156,15 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
         per_tile = (0.0, float(errors[key].max())) if error_scale == "per_tile" else None
         ref = references[Path(by_name[key]["folder"]).parent]
         result_items[key] = board_layout.Item(key, "result", ref.shape[1], ref.shape[0],
-                                              _result_lines(by_name[key], arrangement, per_tile))
+                                              board_layout.result_lines(by_name[key], arrangement, per_tile))
     ref_items = {}
     for parent, ref in references.items():
         scene_name = parent.name if arrangement == "scenes" else None
         ref_items[ref_keys[parent]] = board_layout.Item(ref_keys[parent], "reference", ref.shape[1], ref.shape[0],
-                                                        _reference_lines(hows[parent], scene_name))
+                                                        board_layout.reference_lines(hows[parent], scene_name))
     items = board_layout.arrange(layout, result_items, ref_items)
     h, w = next(iter(references.values())).shape[:2]
-    kinds = ", ".join(sorted({_reference_lines(v, None)[1] for v in hows.values()}))
+    kinds = ", ".join(sorted({board_layout.reference_lines(v, None)[1] for v in hows.values()}))
     title = f"{layout['scene']}  {w}x{h}: error = mean |image - reference| ({kinds}), linear"
     shared = error_scale == "shared"
     key = {"scale": "mean |error|, one scale" if shared else "mean |error|, per tile",

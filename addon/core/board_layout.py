@@ -322,6 +322,26 @@ def largest_empty_area(plan: BoardPlan, cell: int = 4) -> tuple[int, int, int]:
     return area * cell * cell, w * cell, h * cell
 
 
+def result_lines(rec: dict, arrangement: str | None, per_tile: tuple[float, float] | None) -> list[str]:
+    """A result tile's label lines: method and spp; RMSE, dE2000 and seconds; the per-tile scale."""
+    spec, errors, seconds = rec["spec"], rec["errors"], rec["timing_s"]["total"]
+    line1 = f"{rec['label']}  {spec['spp']} spp"
+    if arrangement == "scenes":
+        line1 = f"{spec['scene']}: {line1}"
+    line2 = f"RMSE {errors['rmse']:.4f}  dE {errors['delta_e_mean']:.2f}  {seconds:.2f} s"
+    if per_tile is not None:
+        return [line1, line2, f"error scale 0 .. {per_tile[1]:.3g}"]
+    return [line1, line2]
+
+
+def reference_lines(how: dict, scene_name: str | None) -> list[str]:
+    """A reference tile's label lines: what it is and how it was made (reference.json)."""
+    kind = how.get("kind", "")
+    text = {"cycles_native_box": f"Cycles BOX {how.get('spp', '')} spp", "exact_box_integral": "exact box integral",
+            "twin_jitter_4096": "twin, jitter 4096 spp"}.get(kind, kind)
+    return [f"{scene_name}: reference" if scene_name else "Reference", text]
+
+
 def arrange(layout: dict, results: dict[str, Item], references: dict[str, Item]) -> list[Item]:
     """Give each tile its cell from board.json's arrangement; references become tiles too.
 
