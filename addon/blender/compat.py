@@ -11,10 +11,14 @@ Python version into a path: bundled folders are found through ``bpy.utils`` and 
 3. ``ensure_oslquery()``: the module build (``pip install bpy``) keeps oslquery in its bundled
    ``python/lib/python3.X/site-packages``, off ``sys.path``; a real Blender has it on ``sys.path``.
 4. ``osl_texture_rows_bottom_up(...)``: OSL ``texture(name, s, t)`` in a camera shader has t = 0 at
-   the file's top row on 4.5, 5.0 and 5.1 and at its bottom row on 5.2 and 5.3, and there it also
-   blends neighbouring texels despite ``"interp", "closest"`` (measured: the film camera read other
-   pixels' positions, 28 % of the fence's samples wrong, then 4e-4 px off). Probed once per process
-   with a 4x4 texture; the film camera takes the answer as ``flip_v`` and looks up exact texel centres.
+   the file's top row and honours ``"interp", "closest"`` on 4.5, 5.0 and 5.1; on 5.2 and 5.3 t = 0
+   is the bottom row and neighbouring texels are blended (measured: 28 % of the fence's samples
+   read other pixels' positions, then up to 1e-4 px off where neighbouring texels hold unrelated
+   points). The orientation is probed once per process; where rows are bottom-up the film camera
+   flips t and reads each position from a 2x2 block of equal texels at the block's centre, where any
+   blend of the four is the position itself. (A probe of the blending itself, 0.3 texel off a
+   centre, reads a blend on every line, so it cannot tell the lines apart; the film camera only
+   ever looks up texel centres, where 4.5-5.1 are exact: the twin tests.)
 5. ``index_pass_names``: multilayer EXR channels of the object and material index passes are
    ``ViewLayer.Object Index.X`` / ``Material Index`` from 5.0 on and ``IndexOB`` / ``IndexMA`` in 4.5.
 6. ``extension_cli()`` / ``extensions_site_packages()``: Blender's extension builder and the folder
@@ -107,22 +111,27 @@ def extensions_site_packages() -> Path | None:
 
 
 
-_ORIENTATION_SHADER = """shader texture_orientation_probe(string tex = "",
+_TEXTURE_PROBE_SHADER = """shader texture_probe(string tex = "",
     output point position = point(0, 0, 0), output vector direction = vector(0, 0, 1),
     output color throughput = color(1, 1, 1))
 {
-    throughput = texture(tex, 0.5, 0.125, "interp", "closest", "wrap", "clamp");
+    point raster = camera_shader_raster_position();
+    float t = raster[0] < 0.5 ? 0.125 : 0.875;  // left: the first row's centre; right: the last row's
+    throughput = texture(tex, 0.5, t, "interp", "closest", "wrap", "clamp", "width", 0.0);  // as the film camera
 }
 """
+ROW_VALUES = (0.8, 0.4, 0.2, 0.1)  # the probe texture's rows, top-down
 
 
 @functools.cache
 def osl_texture_rows_bottom_up(render_still, write_texture) -> bool:
-    """Difference 4: True where OSL ``texture(name, s, t)`` puts t = 0 at the image's bottom row.
+    """Difference 4: True where OSL ``texture(name, s, t)`` puts t = 0 at the file's bottom row (the
+    texture path of 5.2 and later, which also blends neighbouring texels despite "closest").
 
-    Probed once per process: a camera shader looks up t = 0.125 of a 4x4 float EXR whose top row
-    is 1 and other rows 0, seen against a white world. ``write_texture(path, rgba)`` writes the EXR
-    (rows top-down); ``render_still(scene)`` renders the 4x4 probe scene and returns its pixels."""
+    Probed once per process: a camera shader looks up a 4x4 float EXR whose rows are ROW_VALUES
+    at the first and last rows' centres, seen against a white world (compared only: the
+    throughput reaches the file through Cycles' colour handling, not as is). ``write_texture(path,
+    rgba)`` writes the EXR (rows top-down); ``render_still(scene)`` renders the 4x4 probe scene."""
     import tempfile
 
     import numpy as np
@@ -136,17 +145,17 @@ def osl_texture_rows_bottom_up(render_still, write_texture) -> bool:
     try:
         scene.render.engine = "CYCLES"
         scene.cycles.device, scene.cycles.samples, scene.cycles.shading_system = "CPU", 1, False
+        scene.cycles.pixel_filter_type, scene.cycles.filter_width = "GAUSSIAN", 0.01  # no mixing of pixels
         scene.render.resolution_x = scene.render.resolution_y = 4
         scene.render.resolution_percentage = 100
         bg = node_tree(world).nodes.get("Background")
         bg.inputs["Color"].default_value, bg.inputs["Strength"].default_value = (1, 1, 1, 1), 1.0
         scene.world = world
-        rgba = np.zeros((4, 4, 4), np.float32)
-        rgba[0] = 1.0  # the top row
+        rgba = np.repeat(np.asarray(ROW_VALUES, np.float32)[:, None, None], 4, axis=1).repeat(4, axis=2)
         tex = folder / "probe.exr"
         write_texture(tex, rgba)
         ensure_oslquery()
-        text.from_string(_ORIENTATION_SHADER)
+        text.from_string(_TEXTURE_PROBE_SHADER)
         data.type, data.custom_mode = "CUSTOM", "INTERNAL"
         data.custom_shader = text
         import cycles.osl  # noqa: F401  (Blender's own Cycles add-on)
@@ -156,10 +165,13 @@ def osl_texture_rows_bottom_up(render_still, write_texture) -> bool:
         data.cycles_custom["tex"] = str(tex)
         scene.collection.objects.link(obj)
         scene.camera = obj
-        value = float(np.asarray(render_still(scene))[..., 0].mean())
-        if 0.2 < value < 0.8 or not np.isfinite(value):
-            raise RuntimeError(f"film camera: the texture-orientation probe read {value:.3f}, neither row")
-        return value < 0.5
+        pixels = np.asarray(render_still(scene), dtype=np.float64)[..., 0]
+        first, last = float(pixels[:, :2].mean()), float(pixels[:, 2:].mean())
+        if not (first > 0 and last > 0 and max(first, last) > 2 * min(first, last)):
+            raise RuntimeError(f"film camera: the texture probe read rows {first:.4f} and {last:.4f}, "
+                               f"not the texture's first and last")
+        # The film's values are the throughput after colour handling, so compare, never equate.
+        return last > first
     finally:
         bpy.data.objects.remove(obj)
         bpy.data.cameras.remove(data)

@@ -307,9 +307,13 @@ class CyclesEvaluator:
         t = time.perf_counter()
         self.counter += 1
         tex_path = self.scratch / f"positions_{self.counter}.exr"  # unique path: the texture cache is sticky
-        write_positions_exr(tex_path, tex.reshape(h, w, 4))
-        self.timing["write_positions"] += time.perf_counter() - t
         flip = compat.osl_texture_rows_bottom_up(_render_probe, write_positions_exr)
+        block = 2 if flip else 1  # 2x2 equal texels a position where lookups blend (compat difference 4)
+        image = tex.reshape(h, w, 4)
+        if block > 1:
+            image = image.repeat(block, axis=0).repeat(block, axis=1)
+        write_positions_exr(tex_path, image)
+        self.timing["write_positions"] += time.perf_counter() - t
         self._custom_camera("positions", _film_camera_source(), {"positions": str(tex_path), "flip_v": int(flip),
                                                                  "texture_width": w, "texture_height": h})
         r = self.scene.render
