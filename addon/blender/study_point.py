@@ -52,18 +52,25 @@ def run_point(point: StudyPoint) -> dict:
         if base == NATIVE:
             from .native_patterns import sampling_pattern
 
+            runs = []
             with sampling_pattern(evaluator.scene, pattern):
-                image = evaluator.render_native(point.spp, "BOX", 1.0, seed=point.seed)[..., :3].astype(np.float64)
-            timing = {"generation": 0.0, "render": time.perf_counter() - t1, "accumulate": 0.0}
+                for _ in range(_timed_runs(point)):
+                    t = time.perf_counter()
+                    image = evaluator.render_native(point.spp, "BOX", 1.0, seed=point.seed)[..., :3].astype(np.float64)
+                    runs.append({"generation": 0.0, "render": time.perf_counter() - t, "accumulate": 0.0})
         else:
             mode = row_mode or mode_for(base, point.mode)
             run = RenderSpec(scene=spec.source or point.scene, method=base, spp=point.spp, mode=mode,
                              seed=point.seed,
                              width=spec.width, height=spec.height, frame=spec.frame)
-            final = None
-            for final in run_render(run, evaluator):
-                pass
-            image, timing = final["image"], final["timing"]
+            runs = []
+            for _ in range(_timed_runs(point)):
+                final = None
+                for final in run_render(run, evaluator):
+                    pass
+                runs.append(final["timing"])
+            image = final["image"]
+        timing, repeats = _median_timing(runs)
     if scene is not None:
         import bpy
 
@@ -73,7 +80,26 @@ def run_point(point: StudyPoint) -> dict:
                   time_generation=timing["generation"], time_render=timing["render"],
                   time_accumulate=timing["accumulate"],
                   time_total=timing["generation"] + timing["render"] + timing["accumulate"],
-                  setup_seconds=t1 - t0)
+                  setup_seconds=t1 - t0, time_repeats=repeats)
     return record
+
+
+TIME_REPEATS = 3  # Cycles: timed renders after one discarded warm-up render (shader compile, scene sync)
+
+
+def _timed_runs(point) -> int:
+    """Renders per Cycles point: 1 warm-up + TIME_REPEATS (SAMPLING_LAB_TIME_REPEATS overrides); twins: 1."""
+    import os
+
+    if point.evaluator == "twin":
+        return 1
+    return 1 + max(1, int(os.environ.get("SAMPLING_LAB_TIME_REPEATS", TIME_REPEATS)))
+
+
+def _median_timing(runs: list[dict]) -> tuple[dict, int]:
+    """The first of several renders is the warm-up and is dropped; the rest give median times."""
+    timed = runs[1:] if len(runs) > 1 else runs
+    keys = ("generation", "render", "accumulate")
+    return {k: float(np.median([r[k] for r in timed])) for k in keys}, len(timed)
 
 
