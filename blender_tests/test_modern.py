@@ -337,9 +337,6 @@ def test_cycles_native_patterns_as_study_rows(fresh_blender):
         run_point(StudyPoint("edge", "cycles_native:SPIRAL", 16, 0, "cycles", "shift", (24, 16)))
 
 
-@pytest.mark.xfail(reason="the texture camera path itself misplaces samples here (test_evaluator's "
-                   "test_requested_offsets_land_within_1e4_px fails the same way, at 0d901f1 too, on bpy 4.5 and 5.3)",
-                   strict=False)
 def test_zsobol_through_cycles_equals_the_twin(fresh_blender):
     """zsobol positions are not computed in the pattern camera: they go through the texture camera,
     and land where the twin evaluates them."""
