@@ -107,13 +107,9 @@ def test_largest_empty_rectangle_against_brute_force():
 
 def _empty_on_png(board: np.ndarray, cell: int = 4):
     """Largest rectangle of board-background pixels in the exported PNG, in board pixels."""
-    from addon.core.board_layout import largest_empty_rectangle
+    from addon.core.board_layout import largest_empty_on_image
 
-    background = np.all(board == board[0, 0], axis=2)
-    gh, gw = board.shape[0] // cell, board.shape[1] // cell
-    blocks = background[:gh * cell, :gw * cell].reshape(gh, cell, gw, cell).all(axis=(1, 3))
-    area, w, h = largest_empty_rectangle(blocks)
-    return area * cell * cell, w * cell, h * cell
+    return largest_empty_on_image(board, cell)
 
 
 def test_board_png_holds_every_tile_pixel_exact(results):

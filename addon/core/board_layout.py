@@ -371,3 +371,16 @@ def arrange(layout: dict, results: dict[str, Item], references: dict[str, Item])
             res.cell = (1 + cols.index(method), [str(r) for r in rows].index(spp))
         items.append(res)
     return items
+
+
+def largest_empty_on_image(pixels, cell: int = 4) -> tuple[int, int, int]:
+    """(area, width, height) in pixels of the largest rectangle of background in a board image
+    (background = the colour of the top-left pixel; measured on cell x cell blocks)."""
+    import numpy as np
+
+    pixels = np.asarray(pixels)
+    background = np.all(pixels[..., :3] == pixels[0, 0, :3], axis=-1)
+    gh, gw = background.shape[0] // cell, background.shape[1] // cell
+    blocks = background[:gh * cell, :gw * cell].reshape(gh, cell, gw, cell).all(axis=(1, 3))
+    area, w, h = largest_empty_rectangle(blocks)
+    return area * cell * cell, w * cell, h * cell
