@@ -135,6 +135,22 @@ def test_pmj02_new_points_in_the_papers_subquadrants():
             assert rest == {(q[s][0] ^ 1, q[s][1]), (q[s][0], q[s][1] ^ 1)}
 
 
+def test_pmj02_many_rows_are_pmj02_sequences():
+    """The vectorized per-pixel construction (independent mode): every row obeys the same rules."""
+    many = generate_many("pmj02", 128, 40, seed=6)
+    assert len({digest(p) for p in many}) == 40
+    for p in many:
+        for m in range(8):
+            assert elementary_interval_failures(p[:2**m], m) == [], m
+    for p in many[:5]:
+        for k in range(3):
+            n, side = 4**k, 2 ** (k + 1)
+            q = np.floor(p * side).astype(int)
+            for s in range(n):
+                assert tuple(q[n + s]) == tuple(q[s] ^ 1)
+                assert {tuple(q[2 * n + s]), tuple(q[3 * n + s])} == {(q[s][0] ^ 1, q[s][1]), (q[s][0], q[s][1] ^ 1)}
+
+
 def test_pmj02_progressive_same_bits_and_cache(monkeypatch, tmp_path):
     long = generate("pmj02", 1000, seed=11)
     assert np.array_equal(generate("pmj02", 37, seed=11), long[:37])
@@ -153,6 +169,7 @@ def test_same_seed_same_bits_on_every_line():
     assert digest(generate("pmj02", 256, seed=7)) == "16a82d12f4adc809"
     assert digest(generate_many("sobol_owen", 16, 8, seed=7)) == "6ea8d5b5a3e86ab4"
     assert digest(PixelPattern("sobol_owen", 16, 8, 8, mode="zsobol", seed=7).all()) == "83e0d5f0e8a99ca4"
+    assert digest(generate_many("pmj02", 64, 20, seed=7)) == "358dfe0cae7b914a"
 
 
 def test_bad_input_names_the_parameter():

@@ -111,6 +111,92 @@ def pmj02(n, dim, rng):
     return _points(xs, ys, n, dim)
 
 
+MANY_CHUNK_BYTES = 1 << 26  # occupancy tables held at once by pmj02_many
+
+
+def _pick_many(raw: np.ndarray, ok: np.ndarray) -> np.ndarray:
+    """Per row, the index of a uniformly chosen True of ok (count, C): floor(u * k)-th True, u from raw."""
+    k = ok.sum(axis=1).astype(np.uint64)
+    if (k == 0).any():  # never seen; the paper's rejection loop would not end
+        raise RuntimeError("pmj02: no valid position")
+    j = ((raw >> np.uint64(11)) * k) >> np.uint64(53)
+    return np.argmax(np.cumsum(ok, axis=1) > j[:, None].astype(np.int64), axis=1)
+
+
+def _extend_many(xs: np.ndarray, ys: np.ndarray, n_old: int, rng: np.random.Generator) -> None:
+    """_extend for count sequences at once (rows of xs, ys): the same construction, vectorized over rows."""
+    count = len(xs)
+    total = 2 * n_old
+    m = total.bit_length() - 1
+    odd = (n_old.bit_length() - 1) % 2 == 1
+    c = (m + 1) // 2 if not odd else m // 2
+    free = m - c
+    drop = FRACTION_BITS - m
+    shapes = np.arange(m + 1)
+    rows = np.arange(count)
+    occupied = np.zeros((count, m + 1, total), dtype=bool)
+
+    def interval(x, y, a):  # (count, ...) interval indices of shape a (broadcast)
+        return ((x >> (m - a)) << (m - a)) | (y >> a)
+
+    old_x, old_y = xs[:, :n_old] >> drop, ys[:, :n_old] >> drop
+    occupied[rows[:, None, None], shapes[None, :, None],
+             interval(old_x[:, None, :], old_y[:, None, :], shapes[None, :, None])] = True
+    ax = np.arange(m - c, m + 1)
+    ay = np.arange(0, c + 1)
+    tail = np.arange(1 << free, dtype=np.int64)
+    qx_old = xs[:, :n_old] >> (FRACTION_BITS - c)
+    qy_old = ys[:, :n_old] >> (FRACTION_BITS - c)
+    if odd:
+        half = n_old // 2
+        flip = (rng.bit_generator.random_raw((count, half)) >> np.uint64(63)).astype(bool)
+        first_x = np.where(flip, qx_old[:, :half] ^ 1, qx_old[:, :half])
+        first_y = np.where(flip, qy_old[:, :half], qy_old[:, :half] ^ 1)
+        second_x = np.where(flip, qx_old[:, :half], qx_old[:, :half] ^ 1)
+        second_y = np.where(flip, qy_old[:, :half] ^ 1, qy_old[:, :half])
+        order = [t for s in range(half) for t in ((n_old + s, first_x[:, s], first_y[:, s]),
+                                                  (n_old + half + s, second_x[:, s], second_y[:, s]))]
+    else:
+        order = [(n_old + s, qx_old[:, s] ^ 1, qy_old[:, s] ^ 1) for s in range(n_old)]
+    raws = rng.bit_generator.random_raw((count, len(order), 4))
+    for t, (index, qx, qy) in enumerate(order):
+        cx = (qx[:, None] << free) | tail[None]  # (count, C)
+        cy = (qy[:, None] << free) | tail[None]
+        bad_x = occupied[rows[:, None, None], ax[None, :, None],
+                         interval(cx[:, None, :], cy[:, :1, None], ax[None, :, None])].any(axis=1)
+        bad_y = occupied[rows[:, None, None], ay[None, :, None],
+                         interval(cx[:, :1, None], cy[:, None, :], ay[None, :, None])].any(axis=1)
+        x = cx[rows, _pick_many(raws[:, t, 0], ~bad_x)]
+        y = cy[rows, _pick_many(raws[:, t, 1], ~bad_y)]
+        occupied[rows[:, None], shapes[None], interval(x[:, None], y[:, None], shapes[None])] = True
+        if drop:
+            x = (x << drop) | (raws[:, t, 2] >> np.uint64(64 - drop)).astype(np.int64)
+            y = (y << drop) | (raws[:, t, 3] >> np.uint64(64 - drop)).astype(np.int64)
+        xs[:, index], ys[:, index] = x, y
+
+
+def pmj02_many(n, dim, rng, count):
+    """count independent pmj02 sequences (count, n, dim), built side by side in chunks of rows (the per-pixel
+    independent mode). Each row is a pmj02 sequence like pmj02()'s, from its own draws."""
+    total = 1 << max(0, (n - 1).bit_length())
+    m = total.bit_length() - 1
+    chunk = max(1, MANY_CHUNK_BYTES // ((m + 1) * total))
+    out = np.empty((count, n, dim))
+    for start in range(0, count, chunk):
+        rows = min(chunk, count - start)
+        xs = np.zeros((rows, total), dtype=np.int64)
+        ys = np.zeros((rows, total), dtype=np.int64)
+        first = rng.bit_generator.random_raw((rows, 2)) >> np.uint64(12)
+        xs[:, 0], ys[:, 0] = first[:, 0].astype(np.int64), first[:, 1].astype(np.int64)
+        k = 1
+        while k < total:
+            _extend_many(xs, ys, k, rng)
+            k *= 2
+        pts = np.stack([xs[:, :n], ys[:, :n]], axis=-1).astype(np.float64) * 2.0**-FRACTION_BITS
+        out[start:start + rows] = pts[..., :dim]
+    return out
+
+
 def cached_or_none(n, dim, seed):
     """Long tables (>= CACHE_FROM) come from the cache folder: any shorter request of the same seed
     is a prefix with the same bits (progressive), so one table per seed and length is kept."""

@@ -156,7 +156,8 @@ METHODS: dict[str, Method] = {m.name: m for m in [
     Method("pmj02", "Progressive multi-jittered (0,2)",
            "Christensen, Kensler, Kilpatrick 2018: every prefix of 2^m points is a (0,m,2)-net and "
            "stratified in 1-D (2-D sequence)",
-           _pmj.pmj02, progressive=True, max_dim=2, family="low-discrepancy", cached=_pmj.cached_or_none),
+           _pmj.pmj02, progressive=True, max_dim=2, family="low-discrepancy", cached=_pmj.cached_or_none,
+           many=_pmj.pmj02_many),
 ]}
 
 
