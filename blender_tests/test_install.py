@@ -67,6 +67,18 @@ def test_install_enable_pattern_render_read_back(installed_addon, tmp_path):
             f"{int((diff > GOLDEN_TOLERANCE).sum())} values")
         assert 0.5 < float(rgb[..., 1].max()) <= 1.0 and float(rgb[..., 1].min()) < 0.2  # both checker colours
 
+    # Cycles' own sampler (the cycles_native rows and BOX references): the same bits on every line?
+    import importlib
+
+    evaluator = importlib.import_module(f"{ADDON_MODULE}.blender.evaluator")
+    with evaluator.CyclesEvaluator(alias) as ev:
+        native = np.asarray(ev.render_native(16, "BOX", 1.0, seed=3))[..., :3].astype(np.float64)
+    golden = GOLDEN / "install_checkerboard_native16_box.npy"
+    if os.environ.get("SAMPLING_LAB_WRITE_GOLDEN") == "1":
+        np.save(golden, native.astype(np.float32))
+    diff = np.abs(native - np.load(golden).astype(np.float64))
+    assert diff.max() <= GOLDEN_TOLERANCE, f"Cycles' native 16 spp differs from 5.3.0's by {diff.max():.3g}"
+
     from addon.blender.compat import extensions_site_packages
 
     site = extensions_site_packages()
