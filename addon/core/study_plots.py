@@ -22,10 +22,11 @@ def _style(methods: list[str]) -> dict[str, dict]:
     """One fixed style per method, the same in every scene's plot."""
     import matplotlib
 
-    cmap = matplotlib.colormaps["tab10" if len(methods) <= 10 else "tab20"]
+    cmap = matplotlib.colormaps["tab10"]  # ten distinct colours; past ten, dash-dot lines tell them apart
     styles = {}
     for i, name in enumerate(m for m in methods if m != NATIVE):
-        styles[name] = {"color": cmap(i % cmap.N), "marker": _MARKERS[i % len(_MARKERS)], "linewidth": 1.6}
+        styles[name] = {"color": cmap(i % 10), "marker": _MARKERS[i % len(_MARKERS)], "linewidth": 1.6,
+                        "linestyle": "-" if i < 10 else "-."}
     styles[NATIVE] = {"color": "black", "marker": "o", "linestyle": "--", "linewidth": 2.2}
     return styles
 
