@@ -78,14 +78,23 @@ def run(main, arg_parser: argparse.ArgumentParser) -> None:
             raise
         _fail(prog, f"internal error: {type(exc).__name__}: {_one_line(exc)[:300]} "
                     "(SAMPLING_LAB_DEBUG=1 shows the traceback)", 1)
-    raise SystemExit(code or 0)
+    _leave(code or 0)
+
+
+def _leave(code: int):
+    """Exit; where bpy was imported, past its exit handlers (they can deadlock on 4.5: compat, difference 6)."""
+    if "bpy" in sys.modules and not os.environ.get("SAMPLING_LAB_DEBUG"):
+        from addon.blender.compat import leave_process
+
+        leave_process(code)
+    raise SystemExit(code)
 
 
 def _fail(prog: str, message: str, code: int):
     sys.stdout.flush()
     sys.stderr.write(f"\n{prog}: {message}\n" if _progress_open() else f"{prog}: {message}\n")
     sys.stderr.flush()
-    raise SystemExit(code) from None
+    _leave(code)
 
 
 _PROGRESS = {"open": False}

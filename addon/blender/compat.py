@@ -21,7 +21,11 @@ Python version into a path: bundled folders are found through ``bpy.utils`` and 
    ever looks up texel centres, where 4.5-5.1 are exact: the twin tests.)
 5. ``index_pass_names``: multilayer EXR channels of the object and material index passes are
    ``ViewLayer.Object Index.X`` / ``Material Index`` from 5.0 on and ``IndexOB`` / ``IndexMA`` in 4.5.
-6. ``extension_cli()`` / ``extensions_site_packages()``: Blender's extension builder and the folder
+6. ``leave_process(code)``: the bpy 4.5 module can deadlock in its C exit handlers (a GlobalState
+   destructor waiting on a condition variable) after renders through the sequencer's FFmpeg output;
+   measured with gdb on classroom.py. Headless scripts that imported bpy leave with ``os._exit``
+   after flushing, skipping exit handlers that have nothing left to write.
+7. ``extension_cli()`` / ``extensions_site_packages()``: Blender's extension builder and the folder
    the installer unpacks wheels into, found through ``bpy.utils`` and ``sys.path``.
 """
 
@@ -181,3 +185,13 @@ def osl_texture_rows_bottom_up(render_still, write_texture) -> bool:
         for f in folder.glob("*"):
             f.unlink()
         folder.rmdir()
+
+
+def leave_process(code: int) -> None:
+    """Difference 6: end a headless script that imported bpy without running its exit handlers."""
+    import logging
+
+    logging.shutdown()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
