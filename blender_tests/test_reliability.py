@@ -397,3 +397,17 @@ def test_cache_problems_cost_a_recomputation_never_the_run(tmp_path):
         done = subprocess.run(args, capture_output=True, text=True, env=dict(env, SAMPLING_LAB_CACHE=str(cache)))
         assert done.returncode == 0 and done.stderr == "", done.stderr
         assert json.loads(done.stdout)["cached"] is False
+
+
+def test_study_rerun_recomputes_points_of_an_edited_scene(tmp_path):
+    scene = scene_copy(tmp_path)
+    out = tmp_path / "study"
+    args = [sys.executable, str(ROOT / "scripts" / "study.py"), "--scenes", str(scene), "--methods", "random",
+            "--spp", "1,4", "--seeds", "1", "--resolution", "16x12", "--out", str(out)]
+    env = env_with(tmp_path)
+    subprocess.run(args, check=True, capture_output=True, env=env)
+    again = subprocess.run(args, check=True, capture_output=True, text=True, env=env)
+    assert "2 already done, 0 to run" in again.stderr
+    edit_colour(scene)
+    edited = subprocess.run(args, check=True, capture_output=True, text=True, env=env)
+    assert "0 already done, 2 to run" in edited.stderr

@@ -139,7 +139,11 @@ def run_study(args, out, scenes, methods, spps, resolution) -> int:
 
     points = plan(scenes, methods, spps, args.seeds, args.evaluator, args.mode, resolution)
     store = out / "points.jsonl"
-    finished = {r["key"]: r for r in load_points(store)}
+    from addon.core.scene_spec import content_hash
+
+    hashes = {s: content_hash(s) for s in scenes}
+    # A finished point is reused only if its scene file is unchanged (older points without a hash are redone).
+    finished = {r["key"]: r for r in load_points(store) if r.get("scene_hash") == hashes.get(r.get("scene"))}
     todo = [p for p in points if p.key not in finished]
     total = len(points)
     print(f"==> study: {total} points, {total - len(todo)} "
@@ -152,6 +156,9 @@ def run_study(args, out, scenes, methods, spps, resolution) -> int:
         raise KeyboardInterrupt(f"{len(finished)} finished points are kept in {store}; rerun to continue") from None
     _cli.progress_write("\n")
     records = [finished[p.key] for p in points]
+    # Outputs name a scene file by its stem (plot_<scene>.png, tables), as they name built-in scenes.
+    records = [dict(r, scene=os.path.splitext(os.path.basename(r["scene"]))[0]) if r["scene"].endswith(".toml") else r
+               for r in records]
     summary = write_outputs(records, out, args.target)
     write_plots(records, out)
     print(json.dumps({"points": len(records), "slopes": summary["slopes"], "first_to_reach": summary["winners"]},

@@ -81,6 +81,11 @@ def run_point(point: StudyPoint) -> dict:
                   time_accumulate=timing["accumulate"],
                   time_total=timing["generation"] + timing["render"] + timing["accumulate"],
                   setup_seconds=t1 - t0, time_repeats=repeats)
+    from ..core.render_job import evaluator_identity
+    from ..core.scene_spec import content_hash
+
+    # What made the point besides its key: a rerun recomputes points whose scene file has changed.
+    record.update(scene_hash=content_hash(spec.source or point.scene), **evaluator_identity(evaluator))
     return record
 
 
