@@ -237,18 +237,23 @@ CASES = [
     ("scene.py", ["edge", "--out", f"{OUT}.txt"], "--out: must end in .blend"),
     ("scene.py", ["edge", "--out", f"{S}/a_file/x.blend"], "is a file"),
     ("scene.py", [f"{S}/wrong_type.toml", "--out", f"{OUT}.blend"], "resolution must be"),
+    ("demo.py", ["--reference-spp", "0", "--out", OUT], "--reference-spp: must be an integer in [1, 65536]"),
+    ("demo.py", ["--resolution", "0x0", "--out", OUT], "--resolution: each side"),
+    ("demo.py", ["--out", f"{S}/a_file"], "is an existing file"),
+    ("classroom.py", ["nope", "--out", OUT], "FIGURE: unknown 'nope'"),
     ("bench_adaptive.py", ["--spp", "0"], "--spp: must be an integer in [1, 1024]"),
     ("bench_adaptive.py", ["--spp", "5000"], "--spp"),
 ]
 
 NEEDS_OUT = {"render.py", "compare.py", "study.py"}
+WITH_BOARD_OPTIONS = {"compare.py", "demo.py"}
 
 
 def command(i: int, script: str, args: list[str], d: Path) -> list[str]:
     argv = [a.replace("{d}", str(d)).replace("{i}", str(i)) for a in args]
     if script in NEEDS_OUT and "--out" not in argv:
         argv += ["--out", str(d / f"out_{i}")]
-    if script == "compare.py":
+    if script in WITH_BOARD_OPTIONS:
         argv += ["--no-board", "--quiet"]
     return [sys.executable, str(SCRIPTS / script), *argv]
 
