@@ -150,8 +150,10 @@ def _centres(width, height):
 
 
 def main(args) -> int:
-    from addon.core.render_job import MAX_FRAME
+    from addon.core.render_job import MAX_FRAME, checkpoint_seconds
     from addon.core.run_folder import out_lock
+
+    checkpoint_seconds()  # a bad SAMPLING_LAB_CHECKPOINT_SECONDS is refused before any file is touched
 
     if args.method not in REFINEMENT:
         registry.method(args.method)

@@ -35,7 +35,7 @@ from .decorrelation import PixelPattern, check_mode
 from .filters import check_filter
 from .registry import check_n, check_params, check_seed, method
 
-CHECKPOINT_SECONDS = float(os.environ.get("SAMPLING_LAB_CHECKPOINT_SECONDS", "2.0"))
+CHECKPOINT_SECONDS = 2.0  # default; SAMPLING_LAB_CHECKPOINT_SECONDS overrides it (checkpoint_seconds())
 CHECKPOINT_FORMAT = 2
 MAX_SIDE = 8192
 T = TypeVar("T")
