@@ -7,6 +7,7 @@ runs in well under a minute and every run sees the same cases:
 
 - strata: regular, jitter, semijitter (one point per cell, inside the centred sub-box), N-rooks;
 - (0,m,2)-nets in base 2: Hammersley (also scrambled), Larcher-Pillichshammer, scrambled Sobol';
+  every 2^j prefix for the progressive nets (pmj02, Owen-scrambled Sobol');
 - radical inverses: Halton and Hammersley against a `fractions.Fraction` radical inverse;
 - Poisson disk: minimum distance >= r in the pattern's own metric, maximality with dense probes,
   and a seed-averaged periodogram without spikes, with plain dart throwing as the reference;
@@ -137,7 +138,7 @@ def min_distance_of(points: np.ndarray, toroidal: bool) -> float:
 # ---------------------------------------------------------------- every method is audited
 
 AUDITED = {"regular", "random", "jitter", "semijitter", "nrooks", "hammersley", "halton", "lp", "poisson",
-           "best_candidate", "sobol"}
+           "best_candidate", "sobol", "sobol_owen", "pmj02"}
 
 
 def test_every_registered_method_has_an_audit():
@@ -200,6 +201,17 @@ def test_hammersley_lp_sobol_are_0m2_nets_in_base_2(m, seed):
     assert is_base2_net(generate("hammersley", n, scramble=True, seed=seed), m)
     assert is_base2_net(generate("lp", n), m)
     assert is_base2_net(generate("sobol", n, seed=seed), m)
+
+
+@AUDIT
+@given(m=st.integers(0, 8), seed=seeds, shuffle=st.booleans())
+def test_progressive_nets_every_power_of_two_prefix(m, seed, shuffle):
+    """pmj02 and Owen-scrambled Sobol': every prefix of 2^j points (j <= m) is a (0,j,2)-net."""
+    pmj = generate("pmj02", 2**m, seed=seed)
+    owen = generate("sobol_owen", 2**m, seed=seed, shuffle=shuffle)
+    for j in range(m + 1):
+        assert is_base2_net(pmj[: 2**j], j), ("pmj02", j)
+        assert is_base2_net(owen[: 2**j], j), ("sobol_owen", j)
 
 
 @AUDIT

@@ -108,3 +108,37 @@ def test_exr_half_float_overflow_is_clamped_and_counted(tmp_path):
     assert info["clamped"] == 6
     back, _ = read_exr(tmp_path / "half.exr")
     assert np.isfinite(back).all() and back.max() == HALF_MAX and back.min() == -HALF_MAX
+
+
+def test_radical_inverse_may_round_to_one_beyond_2_53_and_generate_clamps():
+    """The raw value is correctly rounded: 2^54 - 1 in base 2 is exactly 1 - 2^-54, which rounds
+    to 1.0. Below 2^53 it never does; patterns are clamped by generate()."""
+    assert radical_inverse(2, np.array([2**54 - 1], dtype=np.uint64))[0] == 1.0
+    assert radical_inverse(2, np.array([2**53 - 1], dtype=np.uint64))[0] < 1.0
+    from addon.core.unit_interval import clamp_unit
+
+    assert clamp_unit(radical_inverse(2, np.array([2**54 - 1], dtype=np.uint64))).max() == ONE_MINUS_EPSILON
+
+
+def test_poisson_torus_minimum_distance_at_large_radii_and_small_n():
+    """The issue's cases: r = 0.4 on the torus and n = 3 at the default radius keep d_min >= r."""
+    from scipy.spatial import cKDTree
+
+    from addon.core.poisson import default_radius
+
+    for n, radius, seed in [(None, 0.4, 1), (3, None, 0), (4, None, 3), (None, 0.45, 7), (2, None, 5)]:
+        pts = generate("poisson", n, radius=radius, toroidal=True, seed=seed)
+        r = radius if radius is not None else default_radius(n, 2)
+        d, _ = cKDTree(pts, boxsize=1.0).query(pts, k=2)
+        assert d[:, 1].min() >= r, (n, radius, seed)
+
+
+def test_corner_sample_counts_by_one_rule_for_every_box_radius():
+    """A sample on a pixel corner (offset 0, 0) counts for the pixels with -r <= x < r: for a box
+    of radius r with 2r integer that is (2r)^2 pixels, for r = 0.5, 1 and 1.5 alike."""
+    for radius in (0.5, 1.0, 1.5, 2.0):
+        acc = Accumulator(9, 9, 1, "box", radius)
+        values = np.zeros((9, 9, 1))
+        values[4, 4] = 1.0
+        acc.add_pass(np.zeros((9, 9, 2)), values)
+        assert np.count_nonzero(acc.sum[..., 0]) == int(2 * radius) ** 2, radius

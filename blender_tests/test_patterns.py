@@ -229,3 +229,31 @@ def test_generate_reuses_the_best_candidate_cache_with_the_same_bits(tmp_path, m
     monkeypatch.setattr(bc, "best_candidate", must_not_run)
     again = generate("best_candidate", 400, seed=21)  # a prefix of the cached 600-point table
     assert np.array_equal(again, direct[:400])
+
+
+def test_shipped_best_candidate_tables_are_the_computed_ones_and_small():
+    total = 0
+    for seed, torus, size in bc.SHIPPED:
+        path = bc.SHIPPED_DIR / bc.shipped_name(seed, torus, size)
+        assert path.exists(), path
+        table = np.load(path)
+        total += path.stat().st_size
+        assert table.shape == (size, 2) and (table >= 0).all() and (table < 1).all()
+        # A table is one run of the stream: its prefix is the computed shorter run, bit for bit.
+        assert np.array_equal(table[:300], bc.best_candidate(300, 2, np.random.default_rng(seed), 10, torus))
+    assert total < 3 * 2**20
+    seed, torus, _ = bc.SHIPPED[0]
+    assert np.array_equal(generate("best_candidate", 1000, seed=seed, toroidal=torus),
+                          bc.best_candidate(1000, 2, np.random.default_rng(seed), 10, torus))
+
+
+def test_poisson_n_points_are_the_first_darts_kept_and_have_no_lattice():
+    """n points: the first n darts kept at the derived radius, in a random cell order. Over seeds,
+    the first 9 of 16 points are not stuck in the (3i, 3j) cells of a phase-ordered fill."""
+    from addon.core.poisson import default_radius, hexagonal_distance
+
+    assert default_radius(16, 2) == 0.7 * hexagonal_distance(16)
+    g = 9  # the phase-grouped torus grid at this radius: floor(sqrt(2) / r) + 1 = 8, rounded up to 3k
+    in_phase = [np.mean([(int(x * g) % 3, int(y * g) % 3) == (0, 0) for x, y in generate("poisson", 16, seed=s)[:9]])
+                for s in range(100)]
+    assert np.mean(in_phase) < 0.3  # a phase-ordered fill gives 1.0; uniform cells 9 / 81

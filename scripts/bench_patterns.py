@@ -44,17 +44,32 @@ def main(args) -> int:
         return {"points": len(points), "rho": dmin / hexagonal_distance(len(points)),
                 "uncovered_fraction": float(np.mean(d >= 0.01))}
 
-    ours_t, ours = timed(lambda: generate("poisson", None, radius=0.01, toroidal=False), repeat=3)
-    ref_t, ref = timed(lambda: qmc.PoissonDisk(d=2, radius=0.01, rng=0).fill_space(), repeat=1)
+    # Side by side, interleaved: ours (plane, like scipy's), then scipy's fill_space.
+    ours_times, ref_times = [], []
+    for rep in range(3 if not args.quick else 1):
+        t, ours = timed(lambda rep=rep: generate("poisson", None, radius=0.01, toroidal=False, seed=rep), repeat=1)
+        ours_times.append(t)
+        if rep < 2:
+            t, ref = timed(lambda rep=rep: qmc.PoissonDisk(d=2, radius=0.01, rng=rep).fill_space(), repeat=1)
+            ref_times.append(t)
+    ours_t, ref_t = statistics.median(ours_times), statistics.median(ref_times)
     records.append({"case": "poisson maximal r=0.01", "ours_s": ours_t, "scipy_s": ref_t,
-                    "speedup": ref_t / ours_t, "goal_speedup": 25, "ours": coverage(ours), "scipy": coverage(ref)})
-    from addon.core.best_candidate import best_candidate
+                    "speedup": ref_t / ours_t, "goal_speedup": 25, "goal_rho": 0.78,
+                    "ours": coverage(ours), "scipy": coverage(ref)})
+    from addon.core.best_candidate import best_candidate, best_candidate_naive
 
+    small = 400  # the naive O(k q k) search, side by side, where it still runs in seconds
+    t_naive, naive = timed(lambda: best_candidate_naive(small, 2, np.random.default_rng(0)), repeat=1)
+    t_fast, fast = timed(lambda: best_candidate(small, 2, np.random.default_rng(0)), repeat=1)
+    records.append({"case": f"best_candidate q=10 n={small} vs naive", "ours_s": t_fast, "naive_s": t_naive,
+                    "speedup": t_naive / t_fast, "identical": bool(np.array_equal(naive, fast))})
     for n, goal in ((2560, 0.5), (16384, 10.0)) if not args.quick else ((2560, 0.5),):
-        # Timed before caching (generate() would serve a cached table).
+        # Timed on the computation itself (generate() would serve a shipped or cached table).
+        cpu = time.process_time()
         t, pts = timed(lambda n=n: best_candidate(n, 2, np.random.default_rng(0)), repeat=1)
+        cpu = time.process_time() - cpu
         d = cKDTree(pts, boxsize=1.0).query(pts, k=2)[0][:, 1].min()
-        records.append({"case": f"best_candidate q=10 n={n}", "ours_s": t, "goal_s": goal,
+        records.append({"case": f"best_candidate q=10 n={n}", "ours_s": t, "ours_cpu_s": cpu, "goal_s": goal,
                         "rho": d / hexagonal_distance(n)})
     for name in ("regular", "random", "jitter", "semijitter", "nrooks", "hammersley", "lp", "sobol"):
         n = 1000**2 if METHODS[name].n_rule == "power" else 10**6
@@ -66,5 +81,5 @@ def main(args) -> int:
 
 if __name__ == "__main__":
     p = _cli.parser("Benchmark patterns vs scipy.", prog="bench_patterns.py")
-    p.add_argument("--quick", action="store_true", help="skip the 16384-point best candidate")
+    p.add_argument("--quick", action="store_true", help="skip the 16384-point best candidate, one Poisson run")
     _cli.run(main, p)
