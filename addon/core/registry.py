@@ -129,7 +129,9 @@ METHODS: dict[str, Method] = {m.name: m for m in [
            _p.halton, params=(_SCRAMBLE,), deterministic=True, progressive=True, family="low-discrepancy"),
     Method("lp", "Larcher-Pillichshammer", "(i/N, LP(i)): base-2 radical inverse with XOR of digits",
            _p.lp, deterministic=True, min_dim=2, max_dim=2, family="low-discrepancy", in_default_study=False),
-    Method("poisson", "Poisson disk", "Dart throwing with a minimum distance (2-D: maximal fill)",
+    Method("poisson", "Poisson disk",
+           "Dart throwing with a minimum distance in a random order (1-3-D: maximal fill); with n given, "
+           "the first n darts kept at the derived radius",
            _pd.poisson_disk,
            params=(Param("radius", float, None, 1e-6, math.sqrt(10.0), "minimum distance (default from n)",
                          optional=True),
