@@ -51,3 +51,13 @@ def fresh_blender():
     bpy.ops.wm.read_homefile(use_empty=True)
     yield bpy
     bpy.ops.wm.read_homefile(use_empty=True)
+
+
+@pytest.fixture(autouse=True)
+def _no_inherited_ocio():
+    """bpy 5.3 sets OCIO to its bundled config in this process's C environment (not in os.environ);
+    a script started from a test inherits it and Blender then logs "Using config from OCIO" on its
+    stdout, in front of the JSON the test reads. An OCIO the user set before the tests is kept."""
+    if "OCIO" not in os.environ:
+        os.unsetenv("OCIO")
+    yield
