@@ -1,9 +1,12 @@
 """Our sample positions through Cycles vs Cycles' own K-spp render, side by side; prints JSON.
 
 256x256 perspective checkerboard; for K = 16 and 64 (and 256 for the shared mode) each of
-our modes and a native render of the same scene, interleaved, median of --repeat runs.
+our modes and a native render of the same scene, interleaved, median of --repeat runs. Then
+Cycles' own sampling patterns (every one the running Blender offers, debug ones included) as
+rows "cycles_native:PATTERN" at K = 16 and 64, each warmed up after its switch, timed against the
+scene's own pattern measured the same way.
 
-  .venv/bin/python scripts/bench_render.py [--size 256] [--repeat 3]
+  .venv/5.3/bin/python scripts/bench_render.py [--size 256] [--repeat 3]
 """
 
 from __future__ import annotations
@@ -56,6 +59,26 @@ def main(args) -> int:
                         "native_ns_per_sample": ref / (pixels * k) * 1e9,
                         "goal_ratio": 1.5 if mode == "shared" else (3.0 if k == 64 else None),
                         "last_run_split_s": split[(mode, k, method)]})
+    from addon.blender.native_patterns import sampling_pattern, sampling_patterns
+
+    with CyclesEvaluator(scene, threads=args.threads) as ev:
+        own = scene.cycles.sampling_pattern
+        pattern_times = {}
+        for pattern in sampling_patterns():  # one pattern at a time: switching re-syncs Cycles
+            with sampling_pattern(scene, pattern):
+                ev.render_native(1)  # warm-up after the switch
+                for k in (16, 64):
+                    bucket = pattern_times[(pattern, k)] = []
+                    for _ in range(args.repeat):
+                        t = time.perf_counter()
+                        ev.render_native(k, "GAUSSIAN", 0.01)
+                        bucket.append(time.perf_counter() - t)
+    for (pattern, k), bucket in pattern_times.items():
+        ours, ref = statistics.median(bucket), statistics.median(pattern_times[(own, k)])
+        records.append({"mode": f"cycles_native:{pattern}", "spp": k, "method": None, "ours_s": ours,
+                        "native_s": ref, "ratio": ours / ref, "ours_ns_per_sample": ours / (pixels * k) * 1e9,
+                        "native_ns_per_sample": ref / (pixels * k) * 1e9, "goal_ratio": None,
+                        "baseline": f"cycles_native:{own}"})
     _cli.print_json(records)
     return 0
 
