@@ -88,21 +88,3 @@ def _read(path: Path):
     image, header = read_exr(path)
     stored = json.loads(str(header.get(IDENTITY_ATTR, "null")))
     return image[..., :3].astype(np.float64), stored
-
-
-def native_reference(evaluator, scene_key: str, spp: int = 4096, frame: int | None = None) -> tuple[np.ndarray, dict]:
-    """Deprecated (the UI's call until it moves to reference_for): a cached native BOX render keyed
-    by the caller's scene_key, the resolution, spp, frame, seed and Blender version."""
-    frame = evaluator.scene.frame_current if frame is None else frame
-    identity = {"legacy_scene_key": scene_key, "width": evaluator.width, "height": evaluator.height, "spp": spp,
-                "frame": frame, "seed": REFERENCE_SEED, **evaluator_identity(evaluator)}
-    key = identity_key(identity)
-    how = {"kind": "cycles_native_box", "spp": spp, "frame": frame, "key": key}
-    path = cache_dir() / f"{key}.exr"
-    image = read_entry(path, identity, _read)
-    if image is not None:
-        return image, dict(how, cached=True)
-    image = evaluator.render_native(spp, "BOX", 1.0, seed=REFERENCE_SEED, frame=frame)[..., :3].astype(np.float64)
-    header = {IDENTITY_ATTR: json.dumps(identity, sort_keys=True), "sampling_lab_reference": json.dumps(how)}
-    write_entry(path, lambda p: write_exr(p, image, header))
-    return image, dict(how, cached=False)
