@@ -1,7 +1,12 @@
 """Write a pattern's points (.npy or .csv), or list the registry as JSON.
 
-  .venv/bin/python scripts/patterns.py halton --n 1024 --dim 3 --out out/halton.npy
-  .venv/bin/python scripts/patterns.py --list
+  .venv/5.3/bin/python scripts/patterns.py halton --n 1024 --dim 3 --out out/halton.npy
+  .venv/5.3/bin/python scripts/patterns.py sobol_owen --n 64 --dim 4 --dims 2,3 --overlay intervals:3 --image f.png
+  .venv/5.3/bin/python scripts/patterns.py --list
+
+--image writes the projection onto --dims (0-based, default 0,1) as a PNG, optionally with the
+elementary intervals of a (0,m,2)-net (intervals:A, boxes 2^-A x 2^-(m-A)) or the K x K strata
+(strata:K) drawn over it; boxes holding more than one point are tinted red, empty ones blue.
 """
 
 from __future__ import annotations
@@ -9,7 +14,8 @@ from __future__ import annotations
 import _cli
 import numpy as np
 
-from addon.core.exr_io import atomic_write
+from addon.core import overlays
+from addon.core.exr_io import atomic_write, write_png
 from addon.core.registry import METHODS, generate
 
 MAX_CSV_VALUES = 20_000_000
@@ -24,13 +30,29 @@ def main(args) -> int:
     if args.list:
         _cli.print_json([m.to_json() for m in METHODS.values()])
         return 0
-    if not args.method or not args.out:
-        raise _cli.UsageError("METHOD and --out are required unless --list is given")
-    out = _cli.out_file(args.out, (".npy", ".csv"))
-    if args.n is not None and args.out.endswith(".csv") and args.n * args.dim > MAX_CSV_VALUES:
+    if not args.method or not (args.out or args.image):
+        raise _cli.UsageError("METHOD and --out or --image are required unless --list is given")
+    if args.overlay and not args.image:
+        raise _cli.UsageError("--overlay draws on the --image; give --image F.png")
+    dims = tuple(_cli.parse_int_list(args.dims, "--dims"))
+    if len(dims) != 2:
+        raise _cli.UsageError(f"--dims expects two dimensions like 0,1, got {args.dims!r}")
+    image = _cli.out_file(args.image, (".png",), "--image") if args.image else None
+    out = _cli.out_file(args.out, (".npy", ".csv")) if args.out else None
+    if args.n is not None and args.out and args.out.endswith(".csv") and args.n * args.dim > MAX_CSV_VALUES:
         raise _cli.UsageError(f"--n: {args.n} x {args.dim} values is too many for .csv (limit {MAX_CSV_VALUES:.0e}); "
                               "write .npy")
     points = generate(args.method, args.n, dim=args.dim, seed=args.seed, **_cli.parse_params(args.param))
+    if image is not None:
+        flat = overlays.projection(points, dims)
+        boxes = overlays.parse_overlay(args.overlay, len(points)) if args.overlay else None
+        pixels = overlays.overlay_image(flat, boxes)
+        atomic_write(image, lambda tmp: write_png(tmp, srgb8=pixels))
+        hits = overlays.counts(flat, boxes) if boxes is not None else None
+        note = "" if hits is None else f", {int((hits == 1).sum())} of {len(hits)} boxes hold one point"
+        print(f"{len(points)} points, dims {dims[0]},{dims[1]} -> {image}{note}")
+    if out is None:
+        return 0
     if out.suffix == ".npy":
         atomic_write(out, lambda tmp: _save_npy(tmp, points))
     else:
@@ -47,5 +69,8 @@ if __name__ == "__main__":
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--param", action="append", help="key=value (repeatable)")
     p.add_argument("--out")
+    p.add_argument("--image", help="a PNG of the projection onto --dims")
+    p.add_argument("--dims", default="0,1", help="two 0-based dimensions for --image (default 0,1)")
+    p.add_argument("--overlay", help="intervals[:A] or strata[:K], drawn on --image")
     p.add_argument("--list", action="store_true", help="print the registry as JSON")
     _cli.run(main, p)

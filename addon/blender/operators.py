@@ -35,11 +35,27 @@ class SAMPLING_OT_add_pattern(bpy.types.Operator):
 
     @reports_errors
     def execute(self, context):
-        from .pointcloud import pattern_object
+        from ..core import overlays
+        from .pointcloud import overlay_object, pattern_object
 
         s = settings(context)
         pts = generate(s.method, s.count, dim=s.dim, seed=s.seed, **method_params(s))
-        pattern_object(pts, f"{s.method} {s.count}", scene=context.scene)
+        name = f"{s.method} {s.count}"
+        if s.project:
+            dims = (int(s.projection[0]), int(s.projection[1]))
+            pts, name = overlays.projection(pts, dims), f"{name} dims {dims[0]},{dims[1]}"
+        boxes = None
+        if s.overlay != "NONE":
+            if pts.shape[1] != 2:
+                raise ValueError(f"overlay: boxes are drawn over a 2-D set; this one is {pts.shape[1]}-D "
+                                 "(turn on Project to 2-D)")
+            arg = "" if s.overlay == "STRATA" or s.overlay_a < 0 else str(s.overlay_a)
+            boxes = overlays.parse_overlay(f"{s.overlay.lower()}:{arg}", len(pts))
+        pattern_object(pts, name, scene=context.scene)
+        if boxes is not None:
+            hits = overlays.counts(pts, boxes)
+            overlay_object(boxes, hits, f"{name} {s.overlay.lower()}", scene=context.scene)
+            self.report({"INFO"}, f"{int((hits == 1).sum())} of {len(hits)} boxes hold exactly one point")
         return {"FINISHED"}
 
 

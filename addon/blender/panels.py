@@ -46,6 +46,12 @@ def draw_pattern(layout, s) -> None:
     for name in PATTERN_SETTINGS:
         col.prop(s, name)
     draw_method_params(col, s)
+    col.prop(s, "project")
+    if s.project:
+        col.prop(s, "projection")
+    col.prop(s, "overlay")
+    if s.overlay == "INTERVALS":
+        col.prop(s, "overlay_a")
     col.operator(ops.SAMPLING_OT_add_pattern.bl_idname, icon="POINTCLOUD_DATA")
 
 

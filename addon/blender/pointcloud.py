@@ -80,3 +80,32 @@ def pattern_object(points: np.ndarray, name: str = "Pattern", *, level=None, str
     attr.data.foreach_set("value", np.full(n, radius, np.float32))
     cloud.materials.append(_point_material())
     return obj
+
+
+def overlay_object(boxes: np.ndarray, hits: np.ndarray, name: str = "Overlay", *, size: float = 1.0, scene=None):
+    """The elementary intervals or strata drawn over a 2-D point cloud: one quad a box (just below the
+    points, z = -0.002), a FACE attribute `count` (points in the box: 1 for a net's every box) and a
+    Wireframe modifier so the box edges render too."""
+    n = len(boxes)
+    x0, y0, w, h = (boxes[:, i] * size for i in range(4))
+    corners = np.stack([np.stack([x0, y0], 1), np.stack([x0 + w, y0], 1), np.stack([x0 + w, y0 + h], 1),
+                        np.stack([x0, y0 + h], 1)], 1).reshape(-1, 2)
+    co = np.zeros((4 * n, 3), np.float32)
+    co[:, :2] = corners
+    co[:, 2] = -0.002 * size
+    mesh = bpy.data.meshes.new(name)
+    mesh.vertices.add(4 * n)
+    mesh.vertices.foreach_set("co", co.ravel())
+    mesh.loops.add(4 * n)
+    mesh.loops.foreach_set("vertex_index", np.arange(4 * n, dtype=np.int32))
+    mesh.polygons.add(n)
+    mesh.polygons.foreach_set("loop_start", np.arange(0, 4 * n, 4, dtype=np.int32))
+    mesh.update()
+    mesh.attributes.new("count", "INT", "FACE").data.foreach_set("value", np.asarray(hits, np.int32))
+    mat, nt, emission = emission_material(f"{name} boxes", (0.55, 0.55, 0.55))
+    mesh.materials.append(mat)
+    obj = bpy.data.objects.new(name, mesh)
+    wire = obj.modifiers.new("Box edges", "WIREFRAME")
+    wire.thickness = 0.004 * size
+    (scene or bpy.context.scene).collection.objects.link(obj)
+    return obj

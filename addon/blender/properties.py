@@ -104,6 +104,18 @@ class SamplingSettings(bpy.types.PropertyGroup):
     count: bpy.props.IntProperty(name="Points", default=64, min=1, max=1_000_000,
                                  description="Number of points of the pattern")
     dim: bpy.props.IntProperty(name="Dimensions", default=2, min=1, max=10)
+    projection: bpy.props.IntVectorProperty(name="Show Dimensions", size=2, default=(0, 1), min=0, max=9,
+                                            description="The two dimensions (0-based) a d-D set is shown in "
+                                                        "when Project is on")
+    project: bpy.props.BoolProperty(name="Project to 2-D", default=False,
+                                    description="Show the projection onto Show Dimensions instead of the "
+                                                "first three dimensions")
+    overlay: bpy.props.EnumProperty(name="Overlay", default="NONE", items=[
+        ("NONE", "None", "No boxes"),
+        ("INTERVALS", "Elementary Intervals", "The 2^-a x 2^-(m-a) boxes of a (0,m,2)-net of n = 2^m points"),
+        ("STRATA", "Strata", "The sqrt(n) x sqrt(n) strata of a jittered grid")])
+    overlay_a: bpy.props.IntProperty(name="Interval Shape a", default=-1, min=-1, max=16,
+                                     description="Boxes 2^-a wide and 2^-(m-a) high (-1: a = m // 2)")
     seed: bpy.props.IntProperty(name="Seed", default=0, min=0)
     spp: bpy.props.IntProperty(name="Samples per Pixel", default=16, min=1, max=65536)
     mode: bpy.props.EnumProperty(name="Decorrelation", items=_MODE_ITEMS, default="shift")
