@@ -83,9 +83,8 @@ def run(main, arg_parser: argparse.ArgumentParser) -> None:
 
 def _leave(code: int):
     """Exit; where bpy was imported, past its exit handlers (they can deadlock on 4.5: compat, difference 6)."""
-    main_file = getattr(sys.modules.get("__main__"), "__file__", None) or ""
-    is_script = Path(main_file).resolve().parent == Path(__file__).resolve().parent  # not a test calling run()
-    if is_script and "bpy" in sys.modules and not os.environ.get("SAMPLING_LAB_DEBUG"):
+    in_tests = "_pytest" in sys.modules  # a test running the script in-process needs its SystemExit
+    if not in_tests and "bpy" in sys.modules and not os.environ.get("SAMPLING_LAB_DEBUG"):
         from addon.blender.compat import leave_process
 
         leave_process(code)
