@@ -18,6 +18,12 @@ import _cli
 
 
 def main(args) -> int:
+    if not 4 <= args.size <= 2048:
+        raise _cli.UsageError(f"--size must be in [4, 2048] pixels, got {args.size}")
+    if not 1 <= args.repeat <= 50:
+        raise _cli.UsageError(f"--repeat must be in [1, 50], got {args.repeat}")
+    if not 0 <= args.threads <= 256:
+        raise _cli.UsageError(f"--threads must be in [0, 256], got {args.threads}")
     from addon.blender.evaluator import CyclesEvaluator
     from addon.blender.scene_builder import build_scene
     from addon.core.render_job import RenderSpec, run_render
