@@ -22,7 +22,7 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-
 def handout(tmp_path_factory):
     out = tmp_path_factory.mktemp("handout")
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "classroom.py"), "--all", "--small", "--out",
-                           str(out)], capture_output=True, text=True, env=dict(os.environ, CI="true"))
+                           str(out)], capture_output=True, text=True, env=dict(os.environ, CI="true"), timeout=900)
     assert done.returncode == 0, done.stderr
     assert "\r" not in done.stderr  # no progress bar in a log
     return out
