@@ -75,7 +75,8 @@ def best_candidate(n, dim, rng, quality=10, toroidal=True, density=None):
 
 
 CHUNK = 32  # candidates searched exactly at once, in decreasing bound order
-STAGE1_FROM = 4096  # candidates per step from which the column pre-filter pays off
+STAGE1_FROM = 4096  # candidates per step from which the coarse pre-filter pays off
+ALPHA = 0.85  # the pre-filter keeps cells whose bound reaches ALPHA x the last winner's d^2
 _TO_UNIT = 1.0 / 9007199254740992.0  # numpy's random(): (raw >> 11) * 2^-53
 
 
@@ -149,6 +150,13 @@ def _best_candidate_2d(n, rng, quality, toroidal):
                 view = bound2[si, sj]
                 np.minimum(view, ub, out=view)
 
+    def hot_cells(threshold: float) -> np.ndarray:
+        """256 x 256 flags (x major) by the top byte of x and y: can a candidate there reach threshold?"""
+        flags = coarse >= threshold
+        if nc < 256:
+            flags = np.repeat(np.repeat(flags, 256 // nc, axis=0), 256 // nc, axis=1)
+        return flags.ravel()
+
     def refresh_coarse() -> None:
         """Coarse maxima of the bound grid (used for the stage-1 mask and the update reach)."""
         cols = bound2[:, 0::f].copy()  # strided maxima: numpy's reduce over a short axis is slow
@@ -191,21 +199,22 @@ def _best_candidate_2d(n, rng, quality, toroidal):
             d2 = np.fmin(d2, _nearest_d2(cand, points[overflow], toroidal))
         return d2
 
-    def search(cand: np.ndarray, k: int):
-        """(index, d2) of the exact argmax of the nearest distance among cand (first on ties).
+    def search(pairs: np.ndarray, k: int):
+        """(index, d2) of the exact argmax of the nearest distance among the candidates given as
+        raw (M, 2) uint64 outputs (first on ties).
 
         The CHUNK candidates of largest bound are searched exactly first; then only those whose
         bound still reaches the best d^2 found (bounds are upper bounds, so nobody else can win).
         """
-        bi = (cand[:, 0] * gb).astype(np.int64)  # < gb: gb is a power of two and cand < 1
-        bi *= gb
-        bi += (cand[:, 1] * gb).astype(np.int64)
-        cb = flat_bound.take(bi)
+        cell = pairs[:, 0] >> drop  # floor(x * gb): the top `level` bits of the raw output
+        cell <<= np.uint64(level)
+        cell |= pairs[:, 1] >> drop
+        cb = flat_bound.take(cell.view(np.int64))
         if len(cb) > CHUNK:
             first = np.argpartition(cb, len(cb) - CHUNK)[len(cb) - CHUNK:]
         else:
             first = np.arange(len(cb))
-        d2 = exact_d2(cand[first], k, cb[first].max())
+        d2 = exact_d2(_unit(pairs[first]), k, cb[first].max())
         best = d2.max()
         winner = int(first[d2 == best].min())
         pool = np.flatnonzero(cb >= best)
@@ -216,7 +225,7 @@ def _best_candidate_2d(n, rng, quality, toroidal):
             pool = pool[np.argsort(-cb[pool], kind="stable")]
             while pool.size:
                 chunk, pool = pool[:CHUNK], pool[CHUNK:]
-                d2 = exact_d2(cand[chunk], k, cb[chunk[0]])
+                d2 = exact_d2(_unit(pairs[chunk]), k, cb[chunk[0]])
                 top = d2.max()
                 if top >= best:
                     first_top = int(chunk[d2 == top].min())
@@ -227,37 +236,39 @@ def _best_candidate_2d(n, rng, quality, toroidal):
         return winner, best
 
     bitgen = rng.bit_generator
-    shift = np.uint16(16 - coarse_level)
+    drop = np.uint64(64 - level)
     add(0, rng.random(2))
-    hot, threshold, refresh, alpha = None, np.inf, 0, 0.8
+    hot, threshold, refresh, alpha = None, np.inf, 0, ALPHA
+    key = np.empty(0, dtype=np.uint16)
     for k in range(1, n):
         m = k * quality
         raw = bitgen.random_raw(2 * m)  # the stream of candidate_stream(rng, k, quality, 2)
+        pairs = raw.reshape(m, 2)
         if hot is not None and m >= STAGE1_FROM:
-            top = raw.view(np.uint16)  # top 16 bits of x at 3::8, of y at 7::8 (little-endian)
-            key = np.right_shift(top[3::8], shift)
-            key <<= np.uint16(coarse_level)
-            key |= np.right_shift(top[7::8], shift)
-            keep = np.flatnonzero(hot.take(key))
+            # Coarse cell key: top byte of x (high byte) and of y (low byte), byte copies only.
+            if key.size < m:
+                key = np.empty(2 * m, dtype=np.uint16)
+            bytes_in, bytes_out = raw.view(np.uint8), key[:m].view(np.uint8)
+            bytes_out[0::2] = bytes_in[15::16]  # little-endian: byte 7 of each uint64 is its top byte
+            bytes_out[1::2] = bytes_in[7::16]
+            keep = np.flatnonzero(hot.take(key[:m]))
             if keep.size:
-                cand = _unit(raw.reshape(m, 2)[keep])
-                local, best = search(cand, k)
+                local, best = search(pairs[keep], k)
                 if best >= threshold:  # every candidate left out has a bound < threshold <= best
-                    add(k, cand[local])
+                    add(k, _unit(pairs[keep[local]]))
                     if k >= refresh:
                         refresh_coarse()
                         threshold = alpha * best
-                        hot, refresh = (coarse >= threshold).ravel(), k + max(4, k // 32)
+                        hot, refresh = hot_cells(threshold), k + max(4, k // 32)
                     continue
             alpha *= 0.9  # the threshold was too high for this step: lower it from now on
-        cand = _unit(raw).reshape(m, 2)
-        winner, best = search(cand, k)
-        add(k, cand[winner])
+        winner, best = search(pairs, k)
+        add(k, _unit(pairs[winner]))
         if k >= refresh:
             refresh_coarse()
             if m * 2 >= STAGE1_FROM:
                 threshold = alpha * best
-                hot = (coarse >= threshold).ravel()
+                hot = hot_cells(threshold)
             refresh = k + max(4, k // 32)
     return points
 
