@@ -44,18 +44,25 @@ def main(args) -> int:
         return {"points": len(points), "rho": dmin / hexagonal_distance(len(points)),
                 "uncovered_fraction": float(np.mean(d >= 0.01))}
 
-    # Side by side, interleaved: ours (plane, like scipy's), then scipy's fill_space.
-    ours_times, ref_times = [], []
-    for rep in range(3 if not args.quick else 1):
+    # Side by side, interleaved: ours (plane, like scipy's) five times, scipy's fill_space twice.
+    # Wall and CPU medians both: on a shared VM a 0.1 s run suffers more from other jobs than a 3 s one.
+    ours_wall, ours_cpu, ref_wall, ref_cpu = [], [], [], []
+    for rep in range(5 if not args.quick else 1):
+        c = time.process_time()
         t, ours = timed(lambda rep=rep: generate("poisson", None, radius=0.01, toroidal=False, seed=rep), repeat=1)
-        ours_times.append(t)
+        ours_wall.append(t)
+        ours_cpu.append(time.process_time() - c)
         if rep < 2:
+            c = time.process_time()
             t, ref = timed(lambda rep=rep: qmc.PoissonDisk(d=2, radius=0.01, rng=rep).fill_space(), repeat=1)
-            ref_times.append(t)
-    ours_t, ref_t = statistics.median(ours_times), statistics.median(ref_times)
+            ref_wall.append(t)
+            ref_cpu.append(time.process_time() - c)
+    ours_t, ref_t = statistics.median(ours_wall), statistics.median(ref_wall)
+    ours_c, ref_c = statistics.median(ours_cpu), statistics.median(ref_cpu)
     records.append({"case": "poisson maximal r=0.01", "ours_s": ours_t, "scipy_s": ref_t,
-                    "speedup": ref_t / ours_t, "goal_speedup": 25, "goal_rho": 0.78,
-                    "ours": coverage(ours), "scipy": coverage(ref)})
+                    "speedup": ref_t / ours_t, "ours_cpu_s": ours_c, "scipy_cpu_s": ref_c,
+                    "speedup_cpu": ref_c / ours_c,
+                    "goal_speedup": 25, "goal_rho": 0.78, "ours": coverage(ours), "scipy": coverage(ref)})
     from addon.core.best_candidate import best_candidate, best_candidate_naive
 
     small = 400  # the naive O(k q k) search, side by side, where it still runs in seconds
