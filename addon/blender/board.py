@@ -168,7 +168,7 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
     title = f"{layout['scene']}  {w}x{h}: error = mean |image - reference| ({kinds}), linear"
     shared = error_scale == "shared"
     key = {"scale": "mean |error|, one scale" if shared else "mean |error|, per tile",
-           "lo": "0", "hi": f"{vmax:.3g}" if shared else "tile max", "first": "first sample",
+           "lo": "0", "hi": f"{vmax:.3g}" if shared else "tile max", "first": "first",
            "last": "last sample"}
     plan = board_layout.plan_board(items, title, key=key, magnify=magnify)
     scene = bpy.data.scenes.new(name)
@@ -249,7 +249,7 @@ def _draw_key(scene, owner: str, parts: dict, results_dir: Path, stem: str) -> N
                  results_dir / f"board_{stem}_scale.png", bar)
     if "legend" in parts:
         lg = parts["legend"]
-        n = LEGEND_POINTS
+        n = max(3, min(LEGEND_POINTS, lg.width // lg.height))  # discs of 0.8 x the row height, apart
         xs = (np.arange(n) + 0.5) / n
         pts = np.stack([xs, np.full(n, 0.5 * lg.height / lg.width)], axis=1)
         cloud = pattern_object(pts, f"{owner} point legend", size=lg.width, scene=scene)

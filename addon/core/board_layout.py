@@ -232,28 +232,30 @@ def _place(items, title, key, g: _Geometry, cells, ncols, nrows, board_w, board_
 
 def _key(owner: str, key: dict, x0: int, y0: int, width: int, height: int, label: int, window: int,
          factor: int) -> tuple[list[Box], list[Label]]:
-    """The key under a reference image, row by row: the error scale's name, its colour bar, its
-    numeric range, a row of points coloured as the point clouds are, what those colours mean, and
-    what the inset shows. Rows that do not fit the key's height are left out (last first)."""
+    """The key under a reference image, row by row: the error scale's name; its colour bar between
+    its numeric ends (0 .. max); a row of points coloured as the point clouds are, between what
+    the colours mean (first .. last sample); what the inset shows. Rows that do not fit the key's
+    height are left out, last first."""
     pitch = round(LINE * label)
-    boxes, labels = [], []
-    rows = [("text", key.get("scale", "error"), None),
-            ("scale", None, None),
-            ("pair", key.get("lo", "0"), key.get("hi", "max")),
-            ("legend", None, None),
-            ("pair", key.get("first", "first point"), key.get("last", "last point")),
-            ("text", key.get("inset", f"inset: worst {window}x{window} px, x{factor}"), None)]
+    boxes: list[Box] = []
+    labels: list[Label] = []
+    rows = [("text", key.get("scale", "error"), None, None),
+            ("scale", key.get("lo", "0"), key.get("hi", "max"), None),
+            ("legend", key.get("first", "first"), key.get("last", "last"), None),
+            ("text", key.get("inset", f"inset: worst {window}x{window} px, x{factor}"), None, None)]
     y = y0
-    for i, (kind, a, b) in enumerate(rows):
+    for i, (kind, a, b, _) in enumerate(rows):
         if y + pitch > y0 + height:
             break
         if kind == "text":
             labels.append(Label(owner, f"key{i}", a, x0, y, label))
-        elif kind == "pair":
-            labels.append(Label(owner, f"key{i}a", a, x0, y, label))
-            labels.append(Label(owner, f"key{i}b", b, x0 + width, y, label, align="RIGHT"))
         else:
-            boxes.append(Box(owner, kind, x0, y + (pitch - label) // 2, width, label))
+            left, right = Label(owner, f"key{i}a", a, x0, y, label), Label(owner, f"key{i}b", b, x0 + width, y,
+                                                                              label, align="RIGHT")
+            labels += [left, right]
+            bx = x0 + left.est_width + GAP
+            bw = width - left.est_width - right.est_width - 2 * GAP
+            boxes.append(Box(owner, kind, bx, y + (pitch - label) // 2, max(bw, label), label))
         y += pitch
     return boxes, labels
 
