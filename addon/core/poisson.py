@@ -136,6 +136,7 @@ class _MaximalFill:
         offs = np.array(list(itertools.product(rng_k, repeat=dim)), dtype=np.int64).reshape(-1, dim)
         gap = np.maximum(np.abs(offs) - 1, 0) * self.cell  # smallest distance between the two cells
         offs = offs[(gap * gap).sum(axis=1) < self.r2 * (1 + 1e-9)]  # cells that can hold a neighbour
+        self.offs = offs  # neighbour cell offsets as vectors (a symmetric set)
         self.offsets = offs @ self.strides
         periods = int(math.ceil(self.k / self.g))
         self.shifts = np.array(list(itertools.product(range(-periods, periods + 1), repeat=dim)),
@@ -301,13 +302,7 @@ class _MaximalFill:
             if self.count > before:
                 keep = ~self.filled[self.interior_id(cells)]
                 cells, lo, near = cells[:, keep], lo[:, keep], near[keep]
-                # Boxes near the new points get their lists of reaching disks rebuilt from the grid.
-                touched = self.near_new(before)[self.interior_id(cells)]
-                if touched.any():
-                    fresh = self.reaching(cells[:, touched], lo[:, touched], size)
-                    width = max(near.shape[1], fresh.shape[1])
-                    near = np.pad(near, ((0, 0), (0, width - near.shape[1])), constant_values=self.none)
-                    near[touched] = np.pad(fresh, ((0, 0), (0, width - fresh.shape[1])), constant_values=self.none)
+                near = self.add_new(cells, lo, size, near, before)
         else:
             if cells.shape[1]:
                 raise RuntimeError("poisson: the maximal fill did not finish subdividing")  # never seen
@@ -349,26 +344,79 @@ class _MaximalFill:
 
     def prune(self, cells, lo, size, near):
         """Drop boxes wholly inside one disk (farthest corner < r) and disks no longer reaching in."""
-        far, close = self._box_distances(near, lo, size)
-        keep = ~(far < self.r2).any(axis=1)
-        near = self._compact(near[keep], close[keep])
+        half = size / 2.0
+        gaps, far = [], None
+        for a in range(self.dim):
+            diff = self.pos[a].take(near)
+            diff -= (lo[a] + half)[:, None]
+            np.abs(diff, out=diff)
+            gaps.append(diff)
+            reach = diff + half
+            reach *= reach
+            if far is None:
+                far = reach
+            else:
+                far += reach
+        keep = np.flatnonzero(~(far < self.r2).any(axis=1))
+        close = None
+        for diff in gaps:  # nearest distance, only for the boxes kept
+            gap = diff[keep]
+            gap -= half
+            np.maximum(gap, 0.0, out=gap)
+            gap *= gap
+            if close is None:
+                close = gap
+            else:
+                close += gap
+        near = self._compact(near[keep], close)
         return cells[:, keep], lo[:, keep], near
 
-    def near_new(self, before: int) -> np.ndarray:
-        """Mask over interior cells: within k cells of a point added since `before`."""
+    def add_new(self, cells, lo, size, near, before: int) -> np.ndarray:
+        """Append to each box's list the points added since `before` whose disks reach into it.
+
+        Boxes are sorted by cell (an invariant of the subdivision); each new point looks up the
+        boxes of its neighbour cells, and its image slot as seen from that cell."""
         new = self._points_since(before)
-        cells = np.minimum((new.T * self.g).astype(np.int64), self.g - 1)
-        mask = np.zeros(self.g**self.dim, dtype=bool)
-        rng_k = range(-self.k, self.k + 1)
-        for off in itertools.product(rng_k, repeat=self.dim):
-            c = cells + np.array(off)[:, None]
-            if self.toroidal:
-                c %= self.g
-            else:
-                ok = ((c >= 0) & (c < self.g)).all(axis=0)
-                c = c[:, ok]
-            mask[self.interior_id(c)] = True
-        return mask
+        pcells = np.minimum((new.T * self.g).astype(np.int64), self.g - 1)  # (dim, P)
+        ids = self.interior_id(cells)
+        qc = (pcells[:, :, None] + self.offs.T[:, None, :]).reshape(self.dim, -1)  # box cells, (dim, P*K)
+        rel = np.broadcast_to(-self.offs.T[:, None, :], (self.dim, len(new), len(self.offs))).reshape(self.dim, -1)
+        if self.toroidal:
+            qc %= self.g
+        else:
+            ok = ((qc >= 0) & (qc < self.g)).all(axis=0)
+            qc, rel = qc[:, ok], rel[:, ok]
+        qid = self.interior_id(qc)
+        start, stop = np.searchsorted(ids, qid, "left"), np.searchsorted(ids, qid, "right")
+        count = stop - start
+        has = count > 0
+        if not has.any():
+            return near
+        start, count, qc, rel = start[has], count[has], qc[:, has], rel[:, has]
+        # Expand to (box, slot) pairs: the point's image in the padded cell qc + rel.
+        box = np.repeat(start - np.cumsum(count) + count, count) + np.arange(count.sum())
+        slot = np.repeat(self.padded(qc) + rel.T @ self.strides, count)
+        half = size / 2.0
+        close = np.zeros(box.size)
+        for a in range(self.dim):
+            gap = np.abs(self.pos[a].take(slot) - (lo[a].take(box) + half)) - half
+            np.maximum(gap, 0.0, out=gap)
+            close += gap * gap
+        reach = close < self.r2
+        box, slot = box[reach], slot[reach]
+        if box.size == 0:
+            return near
+        order = np.argsort(box, kind="stable")
+        box, slot = box[order], slot[order]
+        first = np.searchsorted(box, box, "left")
+        rank = np.arange(box.size) - first  # position among the new slots of the same box
+        filled = (near != self.none).sum(axis=1)
+        column = filled[box] + rank
+        width = max(near.shape[1], int(column.max()) + 1)
+        if width > near.shape[1]:
+            near = np.pad(near, ((0, 0), (0, width - near.shape[1])), constant_values=self.none)
+        near[box, column] = slot
+        return near
 
     def _points_since(self, before: int) -> np.ndarray:
         out, seen = [], self.count
