@@ -172,8 +172,8 @@ def test_toy_method_reaches_ui_scripts_cli_and_study(toy_method, fresh_blender, 
     panels = importlib.import_module(f"{ADDON_MODULE}.blender.panels")
     drawn: list = []
     panels.VIEW3D_PT_sampling_pattern.draw(SimpleNamespace(layout=_RecordingLayout(drawn)), bpy.context)
-    assert drawn[drawn.index("seed") + 1:drawn.index("sampling.add_pattern")] == ["spread", "use_reach", "reach",
-                                                                                   "wrap"]
+    own = drawn[drawn.index("seed") + 1:drawn.index("project")]  # the method's parameters, then the display options
+    assert own == ["spread", "use_reach", "reach", "wrap"]
     group.spread = 0.25
     assert bpy.ops.sampling.add_pattern() == {"FINISHED"}
     cloud = next(o for o in bpy.context.scene.objects if o.type == "POINTCLOUD")

@@ -32,9 +32,10 @@ def main(args) -> int:
         return 0
     if not args.method or not (args.out or args.image):
         raise _cli.UsageError("METHOD and --out or --image are required unless --list is given")
+    args.image, args.overlay = getattr(args, "image", None), getattr(args, "overlay", None)  # main() from tests
     if args.overlay and not args.image:
         raise _cli.UsageError("--overlay draws on the --image; give --image F.png")
-    dims = tuple(_cli.parse_int_list(args.dims, "--dims"))
+    dims = tuple(_cli.parse_int_list(getattr(args, "dims", "0,1"), "--dims"))
     if len(dims) != 2:
         raise _cli.UsageError(f"--dims expects two dimensions like 0,1, got {args.dims!r}")
     image = _cli.out_file(args.image, (".png",), "--image") if args.image else None
