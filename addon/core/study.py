@@ -221,7 +221,8 @@ def write_outputs(records: list[dict], out: Path, target: float) -> dict:
     records = sorted(records, key=lambda r: (r["scene"], r["method"], r["spp"], r["seed"]))
     (out / "points.json").write_text(json.dumps(records, indent=1))
     with open(out / "points.csv", "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=list(records[0]))
+        fields = list(dict.fromkeys(key for r in records for key in r))  # points of older runs may lack a field
+        writer = csv.DictWriter(f, fieldnames=fields, restval="")
         writer.writeheader()
         writer.writerows(records)
     slopes = fit_slopes(records)
