@@ -343,8 +343,10 @@ def test_render_spp_out_of_range(tmp_path, spp):
 @hyp
 @given(w=st.integers(min_value=-10, max_value=10**9), h=st.integers(min_value=-10, max_value=10**9))
 def test_resolution_any_pair(tmp_path, w, h):
-    if 1 <= w <= 4096 and 1 <= h <= 4096 and w * h <= 2**24:
-        return  # a valid size: not a bad-input case
+    from addon.core.render_job import MAX_SIDE
+
+    if 1 <= w <= MAX_SIDE and 1 <= h <= MAX_SIDE:
+        return  # a valid size (large ones meet the memory door, not this one): not a bad-input case
     for script, extra in (("render.py", ["--scene", "edge"]), ("compare.py", ["--no-board"])):
         code, err = run_in_process(script, [*extra, "--evaluator", "twin", "--resolution", f"{w}x{h}",
                                             "--out", str(tmp_path / "o")])

@@ -376,37 +376,33 @@ def _add(name: str, title: str, run: Callable, caption: str = "", live: dict | N
 
 _ALL_FRAMES = list(range(1, 49))
 _WHEEL_FRAMES = list(range(1, 25))  # one second at 24 fps, looped (each frame renders 16 time samples)
-_add("checkerboard", "Checkerboard: 1 spp vs 256 spp jittering", _comparison("checkerboard", [
-    ("1 spp (pixel centre)", {"method": "regular", "spp": 1, "mode": "shared"}),
-    ("256 spp jittering", {"method": "jitter", "spp": 256, "mode": "shift"})]),
-    "One sample at each pixel centre turns the receding checkerboard into false patterns (aliasing) near "
-    "the horizon; 256 jittered samples per pixel turn that alias into fine noise.",
-    {"scene": "checkerboard", "method": "jitter", "spp": 256, "mode": "shift"})
-_add("jaggies", "Jaggies: a slanted edge and thin lines", _comparison("edge", [
-    ("1 spp", {"method": "regular", "spp": 1, "mode": "shared"}),
-    ("16 spp jitter", {"method": "jitter", "spp": 16, "mode": "shift"}),
-    ("256 spp jitter", {"method": "jitter", "spp": 256, "mode": "shift"})]),
-    "A slanted edge and thin lines at one sample per pixel show staircases and broken lines (jaggies); "
-    "more jittered samples give the edge its true partial coverage.",
-    {"scene": "edge", "method": "jitter", "spp": 16, "mode": "shift"})
-_add("moire", "Moire of a dense line grid", _comparison("moire", [
-    ("1 spp", {"method": "regular", "spp": 1, "mode": "shared"}),
-    ("64 spp jitter", {"method": "jitter", "spp": 64, "mode": "shift"})]),
-    "A line grid near the pixel pitch beats against the regular sample grid: large moire bands that are "
-    "not in the scene. Jitter removes the bands and leaves noise.",
-    {"scene": "moire", "method": "jitter", "spp": 64, "mode": "shift"})
-_add("fence", "Picket fence in perspective", _comparison("fence", [
-    ("1 spp", {"method": "regular", "spp": 1, "mode": "shared"}),
-    ("64 spp jitter", {"method": "jitter", "spp": 64, "mode": "shift"})]),
-    "Pickets shrinking with distance fall below the pixel spacing: at 1 spp some vanish and the rest "
-    "make a false slow rhythm.",
-    {"scene": "fence", "method": "jitter", "spp": 64, "mode": "shift"})
-_add("zone_plate", "Zone plate past Nyquist", _comparison("zone_plate", [
-    ("1 spp", {"method": "regular", "spp": 1, "mode": "shared"}),
-    ("64 spp Poisson disk", {"method": "poisson", "spp": 64, "mode": "rotate_shift"})]),
-    "Rings of rising frequency: past the Nyquist limit the regular grid shows phantom ring centres; a "
-    "Poisson-disk pattern (blue noise) trades them for noise.",
-    {"scene": "zone_plate", "method": "poisson", "spp": 64, "mode": "rotate_shift"})
+_ONE_SPP = ("1 spp", {"method": "regular", "spp": 1, "mode": "shared"})
+# (name, title, scene, [(label, settings)], caption, the variant a live scene opens with)
+_COMPARISONS = [
+    ("checkerboard", "Checkerboard: 1 spp vs 256 spp jittering", "checkerboard",
+     [("1 spp (pixel centre)", _ONE_SPP[1]), ("256 spp jittering", {"method": "jitter", "spp": 256, "mode": "shift"})],
+     "One sample at each pixel centre turns the receding checkerboard into false patterns (aliasing) near "
+     "the horizon; 256 jittered samples per pixel turn that alias into fine noise.", 1),
+    ("jaggies", "Jaggies: a slanted edge and thin lines", "edge",
+     [_ONE_SPP, ("16 spp jitter", {"method": "jitter", "spp": 16, "mode": "shift"}),
+      ("256 spp jitter", {"method": "jitter", "spp": 256, "mode": "shift"})],
+     "A slanted edge and thin lines at one sample per pixel show staircases and broken lines (jaggies); "
+     "more jittered samples give the edge its true partial coverage.", 1),
+    ("moire", "Moire of a dense line grid", "moire",
+     [_ONE_SPP, ("64 spp jitter", {"method": "jitter", "spp": 64, "mode": "shift"})],
+     "A line grid near the pixel pitch beats against the regular sample grid: large moire bands that are "
+     "not in the scene. Jitter removes the bands and leaves noise.", 1),
+    ("fence", "Picket fence in perspective", "fence",
+     [_ONE_SPP, ("64 spp jitter", {"method": "jitter", "spp": 64, "mode": "shift"})],
+     "Pickets shrinking with distance fall below the pixel spacing: at 1 spp some vanish and the rest "
+     "make a false slow rhythm.", 1),
+    ("zone_plate", "Zone plate past Nyquist", "zone_plate",
+     [_ONE_SPP, ("64 spp Poisson disk", {"method": "poisson", "spp": 64, "mode": "rotate_shift"})],
+     "Rings of rising frequency: past the Nyquist limit the regular grid shows phantom ring centres; a "
+     "Poisson-disk pattern (blue noise) trades them for noise.", 1),
+]
+for _name, _title, _scene, _variants, _caption, _live in _COMPARISONS:
+    _add(_name, _title, _comparison(_scene, _variants), _caption, {"scene": _scene, **_variants[_live][1]})
 _add("flicker", "Slow motion: small objects flicker at 1 spp", _frames("small_objects", _ALL_FRAMES, [
     ("1 spp", {"method": "regular", "spp": 1, "mode": "shared"}),
     ("16 spp + 16 times", {"method": "jitter", "spp": 16, "mode": "shift", "time_samples": 16})],

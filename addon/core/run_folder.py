@@ -20,16 +20,21 @@ LOCK_NAME = ".sampling_lab.lock"
 _HELD: dict[str, list] = {}  # realpath -> [file object, depth]: re-entrant inside one process
 
 
+def _check_nearest_parent(path: Path, name: str, what: str) -> None:
+    """The nearest existing parent of path must be a folder (else path can never be made)."""
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise ValueError(f"{name}: {parent} is a file, so {path} cannot {what}")
+            return
+
+
 def check_out_dir(path, name: str = "--out") -> Path:
     """Create (if needed) and probe a folder for writing; ValueError naming it and what is wrong."""
     path = Path(path)
     if path.exists() and not path.is_dir():
         raise ValueError(f"{name}: {path} is an existing file, not a folder")
-    for parent in path.parents:
-        if parent.exists():
-            if not parent.is_dir():
-                raise ValueError(f"{name}: {parent} is a file, so {path} cannot be a folder")
-            break
+    _check_nearest_parent(path, name, "be a folder")
     try:
         path.mkdir(parents=True, exist_ok=True)
         probe = path / f".write_test.{os.getpid()}"
@@ -47,11 +52,7 @@ def check_out_file(path, suffixes: tuple[str, ...], name: str = "--out") -> Path
         raise ValueError(f"{name}: must end in {' or '.join(suffixes)}, got {path.name}")
     if path.is_dir():
         raise ValueError(f"{name}: {path} is a folder, not a file")
-    for parent in path.parents:
-        if parent.exists():
-            if not parent.is_dir():
-                raise ValueError(f"{name}: {parent} is a file, so {path} cannot be written")
-            break
+    _check_nearest_parent(path, name, "be written")
     check_out_dir(path.parent if str(path.parent) else Path("."), name)
     if path.exists() and not os.access(path, os.W_OK):
         raise ValueError(f"{name}: {path} exists and is read-only")
