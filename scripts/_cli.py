@@ -101,11 +101,19 @@ def _fail(prog: str, message: str, code: int):
 _PROGRESS = {"open": False}
 
 
-def progress_write(text: str) -> None:
-    """A progress line (\\r-updated); errors after it start on a fresh line."""
-    sys.stderr.write(text)
-    sys.stderr.flush()
-    _PROGRESS["open"] = not text.endswith("\n")
+def progress_quiet() -> bool:
+    """Progress bars stay silent when stderr is not a terminal or CI is set (logs get no bars)."""
+    return not sys.stderr.isatty() or os.environ.get("CI", "").lower() in ("1", "true", "yes")
+
+
+def progress_bar(total: int, desc: str, unit: str, quiet: bool = False, initial: int = 0):
+    """The one progress bar of every script: tqdm with ETA on stderr, silent where progress_quiet()."""
+    from tqdm import tqdm
+
+    silent = quiet or progress_quiet()
+    _PROGRESS["open"] = not silent
+    return tqdm(total=total, initial=initial, desc=desc, unit=unit, disable=silent, dynamic_ncols=True,
+                leave=False, file=sys.stderr)
 
 
 def _progress_open() -> bool:

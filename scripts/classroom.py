@@ -16,8 +16,6 @@ from __future__ import annotations
 
 import html
 import json
-import os
-import sys
 import time
 from pathlib import Path
 
@@ -28,7 +26,7 @@ _WEIGHT = {"flicker": 12, "wagon_wheel": 16, "mitchell_incremental": 3, "adaptiv
 
 
 def quiet() -> bool:
-    return not sys.stderr.isatty() or os.environ.get("CI", "").lower() in ("1", "true", "yes")
+    return _cli.progress_quiet()
 
 
 def write_live(name: str, out: Path) -> Path:

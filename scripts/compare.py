@@ -7,7 +7,6 @@
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
@@ -18,12 +17,8 @@ MAX_BOARD_SIDE = 16384
 
 
 def _bar(total: int, quiet: bool):
-    """One tqdm progress bar with ETA on stderr; silent with --quiet, when stderr is not a terminal
-    or when CI is set (logs get the per-render lines only)."""
-    from tqdm import tqdm
-
-    silent = quiet or not sys.stderr.isatty() or os.environ.get("CI", "").lower() in ("1", "true", "yes")
-    return tqdm(total=total, unit="pass", desc="  renders", disable=silent, dynamic_ncols=True, leave=False)
+    """The scripts' one progress bar (tqdm, ETA), over every pass of every render."""
+    return _cli.progress_bar(total, "  renders", "pass", quiet=quiet)
 
 
 def make_reference(spec, evaluator, out, reference_spp):

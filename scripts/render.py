@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import json
 import os
-import sys
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -22,13 +21,6 @@ from addon.core.render_job import RenderSpec, run_render
 
 def parse_resolution(text: str | None):
     return _cli.parse_resolution(text)
-
-
-def progress_bar(state: dict, stream=sys.stderr) -> None:
-    k, n = state["pass"], state["passes"]
-    filled = int(30 * k / n)
-    _cli.progress_write(f"\r[{'#' * filled}{'.' * (30 - filled)}] pass {k}/{n}  "
-                        f"{state['samples_per_s'] / 1e6:.2f} Msamples/s  ETA {state['eta_s']:.1f} s ")
 
 
 def open_scene(args):
@@ -230,13 +222,13 @@ def render_into(args, out: Path, res) -> int:
                          continue_hint="rerun with --resume to continue")
         (out / "run.json").unlink(missing_ok=True)  # run.json marks a complete result
         final = None
-        for state in job:
-            if not args.quiet and not state.get("done"):
-                progress_bar(state)
-            final = state
+        with _cli.progress_bar(run.spp, "render", "pass", quiet=args.quiet) as bar:
+            for state in job:
+                if not state.get("done"):
+                    bar.update(state["pass"] - bar.n)
+                    bar.set_postfix_str(f"{state['samples_per_s'] / 1e6:.2f} Msamples/s", refresh=False)
+                final = state
         timing = dict(final["timing"], **{k: v for k, v in evaluator.timing.items()})
-    if not args.quiet:
-        _cli.progress_write("\n")
     timing["total"] = time.perf_counter() - t0
     record = {"spec": asdict(run), "evaluator": args.evaluator, "samples": final["stats"]["samples"],
               "stats": final["stats"]}

@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import os
 import sys
-import time
 
 import _cli
 
@@ -25,22 +24,15 @@ DEFAULT_METHODS = ",".join(default_methods())  # the registry's in_default_study
 DEFAULT_SPP = "1,4,16,64,256,1024"
 
 
-def progress(done: int, total: int, started: float) -> None:
-    rate = done / max(time.perf_counter() - started, 1e-9)
-    eta = (total - done) / rate if rate > 0 else float("inf")
-    filled = int(30 * done / max(total, 1))
-    _cli.progress_write(f"\r[{'#' * filled}{'.' * (30 - filled)}] {done}/{total} points  ETA {eta:.0f} s ")
-
-
-def run_serial(points, sink, started, total, already):
+def run_serial(points, sink, bar):
     from addon.blender.study_point import run_point
 
-    for i, point in enumerate(points, start=1):
+    for point in points:
         sink(run_point(point))
-        progress(already + i, total, started)
+        bar.update(1)
 
 
-def run_dask(points, sink, started, total, already, workers: int, scheduler: str | None):
+def run_dask(points, sink, bar, workers: int, scheduler: str | None):
     from distributed import Client, LocalCluster, as_completed
 
     from addon.blender.study_point import run_point
@@ -56,9 +48,9 @@ def run_dask(points, sink, started, total, already, workers: int, scheduler: str
     try:
         futures = [client.submit(run_point, p, key=f"point-{i}-{abs(hash(p.key))}", pure=False, retries=3)
                    for i, p in enumerate(points)]
-        for done, future in enumerate(as_completed(futures), start=1):
+        for future in as_completed(futures):
             sink(future.result())  # a lost worker's point is rescheduled by Dask; only it is recomputed
-            progress(already + done, total, started)
+            bar.update(1)
     finally:
         client.close()
         if cluster is not None:
@@ -71,11 +63,11 @@ def run_points(args, todo, finished, sink_file, total) -> None:
         sink_file.write(json.dumps(record) + "\n")
         sink_file.flush()
 
-    started = time.perf_counter()
-    if args.workers > 0 or args.scheduler:
-        run_dask(todo, sink, started, total, total - len(todo), args.workers or 2, args.scheduler)
-    else:
-        run_serial(todo, sink, started, total, total - len(todo))
+    with _cli.progress_bar(total, "study", "point", initial=total - len(todo)) as bar:
+        if args.workers > 0 or args.scheduler:
+            run_dask(todo, sink, bar, args.workers or 2, args.scheduler)
+        else:
+            run_serial(todo, sink, bar)
 
 
 def main(args) -> int:
@@ -154,7 +146,6 @@ def run_study(args, out, scenes, methods, spps, resolution) -> int:
             run_points(args, todo, finished, sink_file, total)
     except KeyboardInterrupt:
         raise KeyboardInterrupt(f"{len(finished)} finished points are kept in {store}; rerun to continue") from None
-    _cli.progress_write("\n")
     records = [finished[p.key] for p in points]
     # Outputs name a scene file by its stem (plot_<scene>.png, tables), as they name built-in scenes.
     records = [dict(r, scene=os.path.splitext(os.path.basename(r["scene"]))[0]) if r["scene"].endswith(".toml") else r
