@@ -131,6 +131,10 @@ def test_board_png_holds_every_tile_pixel_exact(results):
             assert x0 <= left and left + text["measured_width"] <= x0 + tile_w, text
     assert drawn["error_scale"]["mode"] == "shared" and drawn["error_scale"]["max"] > 0
     assert any(t["text"] == f"{drawn['error_scale']['max']:.3g}" for t in drawn["texts"])
+    # Every tile shows its error's radial spectrum (white error: blueness about 1)
+    assert set(drawn["error_spectra"]) == {p["name"] for p in drawn["placements"]}
+    assert all(0 < v["blueness"] < 5 and 0 < v["white_low_fraction"] < 1 for v in drawn["error_spectra"].values())
+    assert sum(b.get("part") == "spectrum" for b in drawn["boxes"]) == len(drawn["error_spectra"])
     layout = json.loads((results / "board.json").read_text())
     placements = json.loads((results / "board_layout.json").read_text())["placements"]
     assert sorted(p["name"] for p in placements) == sorted(layout["results"])

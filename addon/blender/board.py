@@ -18,7 +18,7 @@ import bpy
 import numpy as np
 
 from ..core import board_layout, figures
-from ..core.analysis import periodogram
+from ..core.analysis import error_spectrum, periodogram
 from ..core.comparison import load_reference, load_results
 from ..core.decorrelation import PixelPattern
 from ..core.exr_io import read_exr, srgb_bytes, write_png
@@ -41,6 +41,9 @@ class Placement:
     width: int
     height: int
     magnify: int
+
+
+SPECTRUM_FIELDS = ("blueness", "low_fraction", "white_low_fraction")  # board.json's error_spectra
 
 
 def _image_material(name: str, image_path: Path):
@@ -142,7 +145,7 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
             how_path = parent / "reference.json"
             hows[parent] = json.loads(how_path.read_text()) if how_path.is_file() else {}
     by_name = {Path(r["folder"]).relative_to(results_dir).as_posix(): r for r in records}
-    images, errors = {}, {}
+    images, errors, spectra = {}, {}, {}
     for key in layout["results"]:
         folder = Path(by_name[key]["folder"])
         images[key] = read_exr(folder / "image.exr")[0][..., :3].astype(np.float64)
@@ -211,14 +214,20 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
         pad = round(0.05 * pts.width)  # points near the border keep their whole disc on the panel
         cloud = pattern_object(table, f"{key_name} points", size=pts.width - 2 * pad, scene=scene)
         cloud.location = (pts.x + pad, -pts.y - pts.height + pad, 0.1)
-        sp = parts["spectrum"]
+        sp = parts["spectrum"]  # the pattern's periodogram above, the error's radial spectrum below
         power = periodogram(table, 16)["image"]
-        factor = max(1, sp.width // power.shape[0])
+        factor = max(1, (sp.height * 3 // 5) // power.shape[0])
         spec_img = figures.periodogram_image(power, factor * power.shape[0])
         _picture(scene, f"{key_name} periodogram", spec_img, folder / "board_periodogram.png",
-                 board_layout.Box(key_name, "spectrum", sp.x + (sp.width - spec_img.shape[1]) // 2,
-                                  sp.y + (sp.height - spec_img.shape[0]) // 2, spec_img.shape[1],
-                                  spec_img.shape[0]))
+                 board_layout.Box(key_name, "spectrum", sp.x + (sp.width - spec_img.shape[1]) // 2, sp.y,
+                                  spec_img.shape[1], spec_img.shape[0]))
+        signed = (images[key_name] - references[Path(by_name[key_name]["folder"]).parent]).mean(axis=2)
+        spectra[key_name] = error_spectrum(signed) if min(signed.shape) >= 2 else None
+        below = sp.height - spec_img.shape[0] - 2
+        if spectra[key_name] is not None and below >= 12:
+            curve = figures.error_spectrum_image(spectra[key_name], sp.width, below)
+            _picture(scene, f"{key_name} error spectrum", curve, folder / "board_error_spectrum.png",
+                     board_layout.Box(key_name, "spectrum", sp.x, sp.y + spec_img.shape[0] + 2, sp.width, below))
         labels[key_name] = tuple(it.lines)
     names = {"line1": "label", "line2": "figures", "line3": "error scale"}
     for lab in plan.labels:
@@ -231,6 +240,8 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
                   "error_scale": {"mode": error_scale, "min": 0.0, "max": vmax if shared else None},
                   "empty_planned": dict(zip(("area", "width", "height"), board_layout.largest_empty_area(plan))),
                   "boxes": [b.__dict__ for b in plan.boxes],
+                  "error_spectra": {k: None if v is None else {f: v[f] for f in SPECTRUM_FIELDS}
+                                    for k, v in spectra.items()},
                   "texts": [dict(lab.__dict__, name=n, measured_width=widths[n])
                             for lab, n in zip(plan.labels, texts)]}
     scene["sampling_lab_board"] = json.dumps(board_json)

@@ -83,3 +83,36 @@ def grid(cells: list[list[np.ndarray]], gap: int = 6, background=(255, 255, 255)
             x += col_w[i] + gap
         y += row_h[r] + gap
     return out
+
+
+def error_spectrum_image(spectrum: dict, width: int, height: int) -> np.ndarray:
+    """The error's radially averaged power spectrum (analysis.error_spectrum) as a small curve: log power
+    against frequency 0 .. Nyquist, the white level (the mean power) dashed, and the blueness printed
+    (1: white error; below 1: blue, less energy at low frequencies)."""
+    from PIL import Image, ImageDraw, ImageFont
+
+    img = Image.new("RGB", (width, height), (255, 255, 255))
+    draw = ImageDraw.Draw(img)
+    try:
+        font = ImageFont.load_default(size=max(9, height // 5))
+    except TypeError:  # older Pillow
+        font = ImageFont.load_default()
+    radial = np.asarray(spectrum["radial_power"], dtype=np.float64)
+    good = np.isfinite(radial) & (radial > 0)
+    text_h = max(9, height // 5) + 4
+    draw.text((2, 1), f"error spectrum, blue {spectrum['blueness']:.2f}", fill=(20, 20, 20), font=font)
+    if good.sum() >= 2:
+        logp = np.log10(radial[good])
+        white = np.log10(float(np.mean(radial[good])))
+        lo, hi = min(logp.min(), white) - 0.1, max(logp.max(), white) + 0.1
+        x = np.flatnonzero(good) / max(len(radial) - 1, 1) * (width - 5) + 2
+        top, bottom = text_h, height - 3
+
+        def y_of(v):
+            return bottom - (v - lo) / (hi - lo) * (bottom - top)
+
+        for x0 in range(2, width - 3, 6):  # the white level, dashed
+            draw.line([(x0, y_of(white)), (x0 + 3, y_of(white))], fill=(150, 150, 150))
+        draw.line(list(zip(x.tolist(), y_of(logp).tolist())), fill=(30, 60, 200), width=2)
+    draw.rectangle([0, 0, width - 1, height - 1], outline=(200, 200, 200))
+    return np.asarray(img)
