@@ -61,11 +61,28 @@ def check_args(args, pairs=None) -> list[str]:
     return scenes
 
 
+def parse_pairs(text: str | None) -> list[tuple[str, int]] | None:
+    """--pairs 'regular:1,jitter:256': exactly these (method, spp) results, in reading order."""
+    if not text:
+        return None
+    pairs = []
+    for item in _cli.parse_list(text, "--pairs"):
+        method, _, spp = item.partition(":")
+        if not method or not spp.strip().isdigit():
+            raise _cli.UsageError(f"--pairs expects METHOD:SPP items like regular:1,jitter:256, got {item!r}")
+        pairs.append((method, int(spp)))
+    return pairs
+
+
 def run(args, pairs=None):
-    """Shared by compare.py and demo.py: renders, reference, board, export. Several scenes
-    (--scene a,b) make a board whose rows are the scenes, at one spp."""
+    """Renders, reference, board, export. Several scenes (--scene a,b) make a board whose rows are
+    the scenes, at one spp; --pairs gives exactly these (method, spp) results in reading order."""
     from addon.core.run_folder import out_lock
 
+    pairs = pairs if pairs is not None else parse_pairs(getattr(args, "pairs", None))
+    if pairs is not None:
+        args.methods = ",".join(dict.fromkeys(m for m, _ in pairs))
+        args.spp = ",".join(str(k) for k in dict.fromkeys(k for _, k in pairs))
     scenes = check_args(args, pairs)
     out = _cli.out_dir(args.out)
     with out_lock(out):
@@ -153,6 +170,8 @@ def add_arguments(p, methods="jitter,halton,poisson", spp="1,16", scene="checker
     p.add_argument("--scene", default=scene, help="a scene, or several (a,b,c) for a board with scenes as rows")
     p.add_argument("--methods", default=methods, help="comma-separated registry names")
     p.add_argument("--spp", default=spp, help="comma-separated sample counts")
+    p.add_argument("--pairs", default=None, help="METHOD:SPP,... exactly these results in reading order "
+                                                 "(instead of methods x spp)")
     p.add_argument("--mode", default="shift", choices=decorrelation.MODES)
     p.add_argument("--filter", default="box", choices=list(filters.FILTERS))
     p.add_argument("--seed", type=int, default=0)
@@ -164,11 +183,17 @@ def add_arguments(p, methods="jitter,halton,poisson", spp="1,16", scene="checker
                    help="board error maps: one colour scale for all tiles (its range printed) or one per tile")
     p.add_argument("--no-board", action="store_true")
     p.add_argument("--quiet", action="store_true")
+    p.add_argument("--summary", action="store_true", help="one line on the board as drawn (size, scale, "
+                                                          "largest empty region)")
     p.add_argument("--out", required=True)
 
 
 def main(args) -> int:
     run(args)
+    if args.summary and not args.no_board:
+        from addon.core.board_layout import board_summary
+
+        print(board_summary(Path(args.out)))
     return 0
 
 

@@ -386,3 +386,23 @@ def largest_empty_on_image(pixels, cell: int = 4) -> tuple[int, int, int]:
     blocks = background[:gh * cell, :gw * cell].reshape(gh, cell, gw, cell).all(axis=(1, 3))
     area, w, h = largest_empty_rectangle(blocks)
     return area * cell * cell, w * cell, h * cell
+
+
+def board_summary(out) -> str:
+    """One line on a board as drawn: size, magnification, the error scale and the largest empty
+    rectangle measured on the PNG (smaller than one tile when the frame is filled)."""
+    import json
+    from pathlib import Path
+
+    import numpy as np
+    from PIL import Image
+
+    out = Path(out)
+    drawn = json.loads((out / "board_layout.json").read_text())
+    with Image.open(out / "board.png") as im:
+        area, w, h = largest_empty_on_image(np.asarray(im.convert("RGB")))
+    tw, th = drawn["tile"]
+    scale = drawn["error_scale"]
+    rng = f"0 .. {scale['max']:.3g}" if scale["max"] is not None else "per tile"
+    return (f"==> board {drawn['size'][0]}x{drawn['size'][1]}, pixels x{drawn['magnify']}, error scale {rng} "
+            f"({scale['mode']}), largest empty region {w}x{h} px = {area / (tw * th):.0%} of a {tw}x{th} tile")
