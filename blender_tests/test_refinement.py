@@ -73,10 +73,14 @@ def test_adaptive_reuses_every_earlier_sample():
 
 @pytest.mark.parametrize("scene", ["edge", "checkerboard"])
 def test_adaptive_beats_uniform_jitter_at_equal_samples(scene):
-    sys.path.insert(0, str(ROOT / "scripts"))
-    from bench_adaptive import compare
+    from addon.blender.reference import reference_for
+    from addon.core.adaptive import compare_with_uniform
+    from addon.core.scene_spec import load_scene
+    from addon.core.twins import TwinEvaluator
 
-    result = compare(scene, 16)
+    spec = load_scene(scene)
+    evaluator = TwinEvaluator(spec)
+    result = compare_with_uniform(spec, evaluator, reference_for(spec, evaluator)[0], 16)
     assert result["adaptive_samples"] <= result["total_samples"]
     assert result["adaptive_rmse"] < result["uniform_jitter_rmse"], result
 

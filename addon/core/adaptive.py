@@ -248,3 +248,19 @@ def half_spp_image(evaluator, width: int, height: int, frame=None) -> np.ndarray
         count += valid[..., None]
     filled = total / np.maximum(count, 1)
     return np.where(mask[..., None], image, filled)
+
+
+def compare_with_uniform(spec, evaluator, reference, spp: int, seed: int = 0) -> dict:
+    """Adaptive refinement (sobol base, 4 initial, budget = pixels x spp) against uniform jitter at
+    spp, both judged against the same reference image: RMSEs, samples and their ratio."""
+    from .metrics import rmse
+    from .render_job import RenderSpec, finish, run_render
+
+    budget = spec.width * spec.height * spp
+    uniform = finish(run_render(RenderSpec(scene=spec.name, method="jitter", spp=spp, mode="shift", seed=seed,
+                                           width=spec.width, height=spec.height), evaluator))["image"]
+    adaptive = finish(adaptive_render(AdaptiveSpec(base="sobol", initial=4, max_spp=16 * spp, budget=budget,
+                                                   seed=seed), evaluator, spec.width, spec.height))
+    a, u = rmse(adaptive["image"], reference), rmse(uniform, reference)
+    return {"scene": spec.name, "total_samples": budget, "uniform_jitter_rmse": u, "adaptive_rmse": a,
+            "adaptive_samples": adaptive["stats"]["total_samples"], "ratio": a / u}
