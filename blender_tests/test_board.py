@@ -236,3 +236,25 @@ def test_label_lines_without_blender():
     assert result_lines(rec, "scenes", (0.0, 0.4567))[::2] == ["edge: Halton  16 spp", "error scale 0 .. 0.457"]
     assert reference_lines({"kind": "cycles_native_box", "spp": 4096}, None) == ["Reference", "Cycles BOX 4096 spp"]
     assert reference_lines({"kind": "exact_box_integral"}, "edge") == ["edge: reference", "exact box integral"]
+
+
+def test_cycles_own_patterns_are_board_columns(tmp_path):
+    """compare.py --methods ...,cycles_native:PATTERN: Cycles' own sampler at the same spp as a board tile
+    (no pattern panel, its error spectrum shown); the twin evaluator refuses such a column."""
+    out = tmp_path / "native"
+    args = [sys.executable, str(ROOT / "scripts" / "compare.py"), "--scene", "checkerboard", "--methods",
+            "jitter,cycles_native:TABULATED_SOBOL,cycles_native:BLUE_NOISE", "--spp", "4", "--resolution", "24x16",
+            "--reference-spp", "64", "--out", str(out)]
+    done = subprocess.run(args, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    drawn = json.loads((out / "board_layout.json").read_text())
+    assert {p["name"] for p in drawn["placements"]} == {"jitter_4", "cycles_native-TABULATED_SOBOL_4",
+                                                         "cycles_native-BLUE_NOISE_4"}
+    assert all(drawn["error_spectra"][k] is not None for k in drawn["error_spectra"])
+    record = json.loads((out / "cycles_native-BLUE_NOISE_4" / "run.json").read_text())
+    assert record["label"] == "Cycles blue noise" and record["identity"]["spec"]["method"] == "cycles_native:BLUE_NOISE"
+    again = subprocess.run(args, capture_output=True, text=True)  # same identity: reused, not rendered again
+    assert again.returncode == 0 and json.loads((out / "cycles_native-BLUE_NOISE_4" / "run.json").read_text()) == record
+    twin = subprocess.run([*args[:-2], "--evaluator", "twin", "--out", str(tmp_path / "twin")], capture_output=True,
+                          text=True)
+    assert twin.returncode == 2 and "cycles_native" in twin.stderr and "Traceback" not in twin.stderr

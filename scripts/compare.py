@@ -33,7 +33,7 @@ def make_reference(spec, evaluator, out, reference_spp):
 
 def check_args(args, pairs=None) -> list[str]:
     """Every argument checked before any work: one line naming the bad one."""
-    from addon.core.comparison import check_plan
+    from addon.core.comparison import check_plan, native_pattern
     from addon.core.registry import check_seed
     from addon.core.render_job import MAX_SPP, RenderSpec
     from addon.core.scene_spec import load_scene
@@ -51,7 +51,8 @@ def check_args(args, pairs=None) -> list[str]:
     for name in scenes:
         spec = load_scene(name)
         w, h = res or spec.resolution
-        RenderSpec(scene=name, method=methods[0], spp=max(spps), width=w, height=h).validate()
+        probe = next((m for m in methods if not native_pattern(m)[0]), "random")  # cycles_native: any spp
+        RenderSpec(scene=name, method=probe, spp=max(spps), width=w, height=h).validate()
         if args.magnify is not None:
             _cli.check_int(args.magnify, "--magnify", 1, MAX_MAGNIFY)
             side = max(w, h) * args.magnify

@@ -23,6 +23,7 @@ from ..core.comparison import load_reference, load_results
 from ..core.decorrelation import PixelPattern
 from ..core.exr_io import read_exr, srgb_bytes, write_png
 from ..core.metrics import worst_window
+from ..core.registry import METHODS
 from .compat import node_tree
 from .materials import emission_material
 from .pointcloud import pattern_object
@@ -207,20 +208,22 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
         eb = parts["error"]
         _frame(scene, f"{key_name} inset frame", eb.x + c0 * eb.magnify, eb.y + r0 * eb.magnify,
                win * eb.magnify, win * eb.magnify, white)
-        table = PixelPattern(spec["method"], spec["spp"], 1, 1, mode="shared", seed=spec["seed"],
-                             **(spec.get("params") or {})).table
         pts = parts["points"]
         _quad(scene, f"{key_name} points panel", pts.x, pts.y, pts.width, pts.height, panel_white, z=-0.1)
-        pad = round(0.05 * pts.width)  # points near the border keep their whole disc on the panel
-        cloud = pattern_object(table, f"{key_name} points", size=pts.width - 2 * pad, scene=scene)
-        cloud.location = (pts.x + pad, -pts.y - pts.height + pad, 0.1)
         sp = parts["spectrum"]  # the pattern's periodogram above, the error's radial spectrum below
-        power = periodogram(table, 16)["image"]
-        factor = max(1, (sp.height * 3 // 5) // power.shape[0])
-        spec_img = figures.periodogram_image(power, factor * power.shape[0])
-        _picture(scene, f"{key_name} periodogram", spec_img, folder / "board_periodogram.png",
-                 board_layout.Box(key_name, "spectrum", sp.x + (sp.width - spec_img.shape[1]) // 2, sp.y,
-                                  spec_img.shape[1], spec_img.shape[0]))
+        spec_img = np.zeros((0, 0, 3), np.uint8)
+        if spec["method"] in METHODS:  # Cycles' own sampler (a cycles_native column) shows no pattern
+            table = PixelPattern(spec["method"], spec["spp"], 1, 1, mode="shared", seed=spec["seed"],
+                                 **(spec.get("params") or {})).table
+            pad = round(0.05 * pts.width)  # points near the border keep their whole disc on the panel
+            cloud = pattern_object(table, f"{key_name} points", size=pts.width - 2 * pad, scene=scene)
+            cloud.location = (pts.x + pad, -pts.y - pts.height + pad, 0.1)
+            power = periodogram(table, 16)["image"]
+            factor = max(1, (sp.height * 3 // 5) // power.shape[0])
+            spec_img = figures.periodogram_image(power, factor * power.shape[0])
+            _picture(scene, f"{key_name} periodogram", spec_img, folder / "board_periodogram.png",
+                     board_layout.Box(key_name, "spectrum", sp.x + (sp.width - spec_img.shape[1]) // 2, sp.y,
+                                      spec_img.shape[1], spec_img.shape[0]))
         signed = (images[key_name] - references[Path(by_name[key_name]["folder"]).parent]).mean(axis=2)
         spectra[key_name] = error_spectrum(signed) if min(signed.shape) >= 2 else None
         below = sp.height - spec_img.shape[0] - 2

@@ -412,8 +412,14 @@ class CyclesEvaluator:
             cam.shift_x, cam.shift_y = base
 
     def render_native(self, spp: int, filter_type: str = "BOX", filter_width: float = 1.0, seed: int = 0,
-                      frame=None) -> np.ndarray:
-        """Cycles' own sampler at spp samples per pixel (the user's alternative, and the reference)."""
+                      frame=None, pattern: str | None = None) -> np.ndarray:
+        """Cycles' own sampler at spp samples per pixel (the user's alternative, and the reference);
+        pattern: scene.cycles.sampling_pattern for this render (None: the scene's own)."""
+        if pattern is not None:
+            from .native_patterns import sampling_pattern
+
+            with sampling_pattern(self.scene, pattern):
+                return self.render_native(spp, filter_type, filter_width, seed, frame)
         if self.tiny:
             raise ValueError(f"resolution: Cycles' own renders need at least {MIN_SIDE}x{MIN_SIDE} pixels, "
                              f"got {self.width}x{self.height}")

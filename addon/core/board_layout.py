@@ -363,14 +363,15 @@ def arrange(layout: dict, results: dict[str, Item], references: dict[str, Item])
         else:
             ref.cell = (0, 0)
         items.append(ref)
+    col_keys = [str(c).replace(":", "-") for c in cols]  # a result key names a column as its folder does
     for key in order:
         res = results[key]
         if arrangement == "scenes":
             scene, tail = key.split("/", 1)
-            res.cell = (1 + cols.index(tail.rsplit("_", 1)[0]), rows.index(scene))
+            res.cell = (1 + col_keys.index(tail.rsplit("_", 1)[0]), rows.index(scene))
         else:
             method, spp = key.rsplit("_", 1)
-            res.cell = (1 + cols.index(method), [str(r) for r in rows].index(spp))
+            res.cell = (1 + col_keys.index(method), [str(r) for r in rows].index(spp))
         items.append(res)
     return items
 

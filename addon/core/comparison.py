@@ -26,13 +26,26 @@ from .render_job import RenderSpec, run_identity, run_render
 from .run_folder import out_lock, read_run, write_run
 
 
+def native_pattern(name: str) -> tuple[bool, str | None]:
+    """(True, PATTERN or None) for a column "cycles_native[:PATTERN]" (Cycles' own sampler), else (False, None)."""
+    from .study import NATIVE, parse_row
+
+    base, _, pattern = parse_row(name) if name.startswith(NATIVE) else (name, None, None)
+    return base == NATIVE, pattern
+
+
 def mode_for(method_name: str, mode: str) -> str:
     """The mode a method is rendered with: its registry default_mode (regular: shared), else the one asked."""
     return method(method_name).default_mode or mode
 
 
+def result_key(method_name: str, spp: int) -> str:
+    """A result's folder name (a column "cycles_native:X" becomes "cycles_native-X": no ':' in paths)."""
+    return f"{method_name.replace(':', '-')}_{spp}"
+
+
 def result_dir(out: Path, method_name: str, spp: int) -> Path:
-    return Path(out) / f"{method_name}_{spp}"
+    return Path(out) / result_key(method_name, spp)
 
 
 def write_reference(out: Path, image: np.ndarray, how: dict) -> None:
@@ -57,6 +70,8 @@ def check_plan(methods: list[str], spps: list[int]) -> None:
         if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) or not 1 <= spp <= MAX_SPP:
             raise ValueError(f"spp: must be an integer in [1, {MAX_SPP}], got {spp!r}")
     for name in methods:
+        if native_pattern(name)[0]:
+            continue  # Cycles' own sampler takes any spp; the pattern is checked by Blender when it renders
         m = method(name)
         for spp in spps:
             check_n(m, spp, 2)
@@ -103,8 +118,12 @@ def run_comparison(scene: str, methods: list[str], spps: list[int], out: Path, e
     check_plan(sorted({m for m, _ in plan}), sorted({k for _, k in plan}))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    specs = [RenderSpec(scene=scene, method=name, spp=spp, mode=mode_for(name, mode), filter=filter_name,
+    specs = [None if native_pattern(name)[0] else
+             RenderSpec(scene=scene, method=name, spp=spp, mode=mode_for(name, mode), filter=filter_name,
                         seed=seed, width=width, height=height).validate() for name, spp in plan]
+    if any(spec is None for spec in specs) and not hasattr(evaluator, "render_native"):
+        raise ValueError("methods: cycles_native columns are Cycles' own sampler; they need --evaluator cycles")
+    specs = [spec if spec is not None else (name, spp, seed, width, height) for spec, (name, spp) in zip(specs, plan)]
     with out_lock(out):
         yield from _run_plan(scene, plan, specs, out, evaluator, reference, pairs, progress)
 
@@ -112,12 +131,43 @@ def run_comparison(scene: str, methods: list[str], spps: list[int], out: Path, e
 def _run_plan(scene, plan, specs, out, evaluator, reference, pairs, progress):
     label = Path(scene).stem if str(scene).endswith(".toml") else scene
     layout = {"scene": label, "columns": list(dict.fromkeys(m for m, _ in plan)),
-              "rows": list(dict.fromkeys(k for _, k in plan)), "results": [f"{m}_{k}" for m, k in plan],
+              "rows": list(dict.fromkeys(k for _, k in plan)), "results": [result_key(m, k) for m, k in plan],
               # A full methods x spp product is a grid; a hand-picked list is laid out in reading order.
               "arrangement": "sequence" if pairs else "grid"}
     atomic_write_text(out / "board.json", json.dumps(layout, indent=2))
     for (name, spp), spec in zip(plan, specs):
-        yield run_job(spec, evaluator, result_dir(out, name, spp), reference, progress)
+        folder = result_dir(out, name, spp)
+        if isinstance(spec, RenderSpec):
+            yield run_job(spec, evaluator, folder, reference, progress)
+        else:
+            yield run_native_job(scene, *spec, evaluator, folder, reference)
+
+
+def run_native_job(scene, name: str, spp: int, seed: int, width: int, height: int, evaluator, folder: Path,
+                   reference: np.ndarray) -> dict:
+    """One column of Cycles' own sampler (BOX, its sampling pattern), reused when its identity matches."""
+    from .render_job import CHECKPOINT_FORMAT, evaluator_identity
+    from .scene_spec import content_hash
+
+    _, pattern = native_pattern(name)
+    folder.mkdir(parents=True, exist_ok=True)
+    spec = {"scene": scene, "method": name, "spp": spp, "seed": seed, "width": width, "height": height,
+            "filter": "box", "mode": "native"}
+    identity = {"format": CHECKPOINT_FORMAT, "spec": spec, "scene_hash": content_hash(scene),
+                **evaluator_identity(evaluator)}
+    record = read_run(folder)
+    if record is not None and record.get("identity") == json.loads(json.dumps(identity, default=str)) \
+            and (folder / "image.exr").is_file():
+        return record
+    t0 = time.perf_counter()
+    image = np.asarray(evaluator.render_native(spp, "BOX", 1.0, seed=seed, pattern=pattern))[..., :3]
+    image = image.astype(np.float64)
+    seconds = time.perf_counter() - t0
+    record = {"spec": spec, "evaluator": identity["evaluator"],
+              "label": f"Cycles {pattern.replace('_', ' ').lower()}" if pattern else "Cycles' own sampler",
+              "samples": width * height * spp, "stats": {"samples": width * height * spp},
+              "errors": error_summary(image, reference)}
+    return write_run(folder, image, identity, record, {"render": seconds, "total": seconds})
 
 
 def write_scenes_layout(out: Path, scenes: list[str], methods: list[str], spp: int) -> None:

@@ -94,12 +94,12 @@ def error_spectrum_image(spectrum: dict, width: int, height: int) -> np.ndarray:
     img = Image.new("RGB", (width, height), (255, 255, 255))
     draw = ImageDraw.Draw(img)
     try:
-        font = ImageFont.load_default(size=max(9, height // 5))
+        font = ImageFont.load_default(size=max(9, min(height // 5, width // 16)))
     except TypeError:  # older Pillow
         font = ImageFont.load_default()
     radial = np.asarray(spectrum["radial_power"], dtype=np.float64)
     good = np.isfinite(radial) & (radial > 0)
-    text_h = max(9, height // 5) + 4
+    text_h = max(9, min(height // 5, width // 16)) + 4
     draw.text((2, 1), f"error spectrum, blue {spectrum['blueness']:.2f}", fill=(20, 20, 20), font=font)
     if good.sum() >= 2:
         logp = np.log10(radial[good])
