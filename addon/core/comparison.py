@@ -123,9 +123,10 @@ def run_comparison(scene: str, methods: list[str], spps: list[int], out: Path, e
                         seed=seed, width=width, height=height).validate() for name, spp in plan]
     if any(spec is None for spec in specs) and not hasattr(evaluator, "render_native"):
         raise ValueError("methods: cycles_native columns are Cycles' own sampler; they need --evaluator cycles")
-    specs = [spec if spec is not None else (name, spp, seed, width, height) for spec, (name, spp) in zip(specs, plan)]
+    jobs: list[RenderSpec | tuple[str, int, int, int, int]] = [
+        spec if spec is not None else (name, spp, seed, width, height) for spec, (name, spp) in zip(specs, plan)]
     with out_lock(out):
-        yield from _run_plan(scene, plan, specs, out, evaluator, reference, pairs, progress)
+        yield from _run_plan(scene, plan, jobs, out, evaluator, reference, pairs, progress)
 
 
 def _run_plan(scene, plan, specs, out, evaluator, reference, pairs, progress):
