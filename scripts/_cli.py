@@ -1,6 +1,6 @@
 """Shared entry convention for every script in scripts/.
 
-A script runs both as ``.venv/bin/python scripts/X.py ARGS`` and as
+A script runs both as ``.venv/5.3/bin/python scripts/X.py ARGS`` and as
 ``blender --background --python scripts/X.py -- ARGS``. ``run(main, parser)``
 parses the right argv, turns ``ValueError``/``UsageError`` into one line on
 stderr with exit status 2, and puts the repository root on ``sys.path`` so

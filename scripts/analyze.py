@@ -1,6 +1,6 @@
 """Print the analysis of a point set (.npy or .csv) as JSON.
 
-  .venv/bin/python scripts/analyze.py out/halton.npy [--toroidal]
+  .venv/5.3/bin/python scripts/analyze.py out/halton.npy [--toroidal]
 """
 
 from __future__ import annotations

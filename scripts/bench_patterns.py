@@ -1,6 +1,6 @@
 """Benchmark the pattern core against scipy, side by side in one run; prints JSON.
 
-  .venv/bin/python scripts/bench_patterns.py
+  .venv/5.3/bin/python scripts/bench_patterns.py
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Analytic-twin throughput per scene (samples per second, median of repeats); prints JSON.
 
-  .venv/bin/python scripts/bench_twins.py
+  .venv/5.3/bin/python scripts/bench_twins.py
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Render several methods x spp of one scene, build the comparison board, export it.
 
-  .venv/bin/python scripts/compare.py --scene checkerboard --methods jitter,halton,poisson \\
+  .venv/5.3/bin/python scripts/compare.py --scene checkerboard --methods jitter,halton,poisson \\
       --spp 1,16,256 --out out/cmp          # DIR/board.png, DIR/board.blend, DIR/<method>_<spp>/
 """
 

@@ -3,7 +3,7 @@ reference_for: Cycles' own BOX render at many samples, cached by the scene file'
 resolution, spp, seed, frame and Blender version; with --evaluator twin the exact box integral
 where the twin has one, else a cached twin jitter render.
 
-  .venv/bin/python scripts/reference.py --scene checkerboard --spp 4096 --out out/ref.exr
+  .venv/5.3/bin/python scripts/reference.py --scene checkerboard --spp 4096 --out out/ref.exr
 """
 
 from __future__ import annotations

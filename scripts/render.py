@@ -1,6 +1,6 @@
 """Render a scene with our sample positions: DIR/image.exr, DIR/image.png, DIR/run.json.
 
-  .venv/bin/python scripts/render.py --scene checkerboard --method jitter --spp 16 --out out/r1
+  .venv/5.3/bin/python scripts/render.py --scene checkerboard --method jitter --spp 16 --out out/r1
   blender --background --python scripts/render.py -- --scene checkerboard --spp 16 --out out/r1
 """
 

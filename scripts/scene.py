@@ -1,6 +1,6 @@
 """Build an alias scene from scenes/NAME.toml and save it as a .blend for inspection.
 
-  .venv/bin/python scripts/scene.py checkerboard --out out/checkerboard.blend
+  .venv/5.3/bin/python scripts/scene.py checkerboard --out out/checkerboard.blend
 """
 
 from __future__ import annotations

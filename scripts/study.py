@@ -1,9 +1,9 @@
 """Speed against error: scenes x methods x spp x seeds, serial or on Dask workers.
 
-  .venv/bin/python scripts/study.py --out out/study                      # the default study
-  .venv/bin/python scripts/study.py --scenes edge,zone_plate --methods random,jitter \\
+  .venv/5.3/bin/python scripts/study.py --out out/study                      # the default study
+  .venv/5.3/bin/python scripts/study.py --scenes edge,zone_plate --methods random,jitter \\
       --spp 1,4,16,64 --seeds 2 --workers 2 --out out/small              # a LocalCluster of 2 processes
-  .venv/bin/python scripts/study.py ... --scheduler tcp://host:8786      # an existing Dask cluster
+  .venv/5.3/bin/python scripts/study.py ... --scheduler tcp://host:8786      # an existing Dask cluster
 
 DIR/points.jsonl grows as points finish; rerunning skips finished points (resume).
 Outputs: points.csv, points.json, slopes.json, summary.md, plot_<scene>.png.
