@@ -11,6 +11,16 @@ from pathlib import Path
 
 import pytest
 
+try:  # the bare install-and-render environment has no hypothesis (and no property tests)
+    from hypothesis import settings
+except ImportError:
+    settings = None
+if settings is not None:
+    # Property tests draw the same examples on every run and line (no example database, no run-to-run
+    # randomness): a CI failure is reproducible here, and green means the same cases passed.
+    settings.register_profile("sampling_lab", derandomize=True, database=None)
+    settings.load_profile("sampling_lab")
+
 ROOT = Path(__file__).resolve().parent.parent
 USER_RESOURCES = Path(tempfile.mkdtemp(prefix="sampling_lab_user_"))
 os.environ["BLENDER_USER_RESOURCES"] = str(USER_RESOURCES)  # read by bpy at import: set first
