@@ -77,13 +77,21 @@ def check_plan(methods: list[str], spps: list[int]) -> None:
             check_n(m, spp, 2)
 
 
+def _reusable(folder: Path, identity: dict) -> dict | None:
+    """The folder's run record where it describes the same run (identity) and its image exists."""
+    record = read_run(folder)
+    if record is not None and record.get("identity") == json.loads(json.dumps(identity, default=str)) \
+            and (folder / "image.exr").is_file():
+        return record
+    return None
+
+
 def run_job(spec: RenderSpec, evaluator, folder: Path, reference: np.ndarray, progress=None) -> dict:
     """Render one result (or reuse it), write its files, return its run record."""
     folder.mkdir(parents=True, exist_ok=True)
     identity = run_identity(spec, evaluator)
-    record = read_run(folder)
-    if record is not None and record.get("identity") == json.loads(json.dumps(identity, default=str)) \
-            and (folder / "image.exr").is_file():
+    record = _reusable(folder, identity)
+    if record is not None:
         return record
     checkpoint = folder / "checkpoint.npz"
     job = run_render(spec, evaluator, checkpoint=checkpoint, resume=True, identity=identity,
@@ -156,9 +164,8 @@ def run_native_job(scene, name: str, spp: int, seed: int, width: int, height: in
             "filter": "box", "mode": "native"}
     identity = {"format": CHECKPOINT_FORMAT, "spec": spec, "scene_hash": content_hash(scene),
                 **evaluator_identity(evaluator)}
-    record = read_run(folder)
-    if record is not None and record.get("identity") == json.loads(json.dumps(identity, default=str)) \
-            and (folder / "image.exr").is_file():
+    record = _reusable(folder, identity)
+    if record is not None:
         return record
     t0 = time.perf_counter()
     image = np.asarray(evaluator.render_native(spp, "BOX", 1.0, seed=seed, pattern=pattern))[..., :3]
