@@ -36,6 +36,29 @@ def test_small_study_outputs_and_plausible_slopes(small_study):
         assert -0.7 < slopes[(scene, "random")]["slope"] < -0.3  # Monte Carlo: about -0.5
         assert slopes[(scene, "jitter")]["slope"] < slopes[(scene, "random")]["slope"]  # jitter converges faster
     assert "| scene | method | slope" in (out / "summary.md").read_text()
+    assert {r["time_repeats"] for r in records} == {3}  # twins too: a discarded warm-up, then 3 timed renders
+
+
+def test_twin_point_drops_a_warm_up_and_records_the_median(monkeypatch):
+    """A twin point times like a Cycles point: the first render is discarded, each time is the median
+    of the kept renders (SAMPLING_LAB_TIME_REPEATS of them, 3 by default)."""
+    import numpy as np
+
+    from addon.blender.study_point import run_point
+    from addon.core.study import plan
+
+    for repeats, env in ((3, None), (4, "4")):
+        if env is None:
+            monkeypatch.delenv("SAMPLING_LAB_TIME_REPEATS", raising=False)
+        else:
+            monkeypatch.setenv("SAMPLING_LAB_TIME_REPEATS", env)
+        (point,) = plan(["edge"], ["jitter"], [16], 1, "twin")
+        record = run_point(point)
+        kept = record["time_runs"]
+        assert record["time_repeats"] == len(kept) == repeats and record["time_warmup"] > 0
+        for part in ("generation", "render", "accumulate"):
+            assert record[f"time_{part}"] == float(np.median([run[part] for run in kept]))
+        assert record["time_total"] == record["time_generation"] + record["time_render"] + record["time_accumulate"]
 
 
 def test_study_resumes_without_recomputing(small_study, tmp_path):
@@ -60,7 +83,7 @@ def test_dask_local_cluster_survives_a_killed_worker():
     from addon.core.study import plan
 
     os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), os.environ.get("PYTHONPATH")]))
-    points = plan(["edge"], ["random", "jitter"], [1024, 4096], 2, "twin")
+    points = plan(["edge"], ["random", "jitter"], [64, 512], 2, "twin")  # 4 renders a point
     serial = {p.key: run_point(p)["rmse"] for p in points}
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster, \
             Client(cluster) as client:

@@ -54,7 +54,7 @@ def run_point(point: StudyPoint) -> dict:
 
             runs = []
             with sampling_pattern(evaluator.scene, pattern):
-                for _ in range(_timed_runs(point)):
+                for _ in range(_timed_runs()):
                     t = time.perf_counter()
                     image = evaluator.render_native(point.spp, "BOX", 1.0, seed=point.seed)[..., :3].astype(np.float64)
                     runs.append({"generation": 0.0, "render": time.perf_counter() - t, "accumulate": 0.0})
@@ -64,7 +64,7 @@ def run_point(point: StudyPoint) -> dict:
                              seed=point.seed,
                              width=spec.width, height=spec.height, frame=spec.frame)
             runs = []
-            for _ in range(_timed_runs(point)):
+            for _ in range(_timed_runs()):
                 final = None
                 for final in run_render(run, evaluator):
                     pass
@@ -80,7 +80,9 @@ def run_point(point: StudyPoint) -> dict:
                   time_generation=timing["generation"], time_render=timing["render"],
                   time_accumulate=timing["accumulate"],
                   time_total=timing["generation"] + timing["render"] + timing["accumulate"],
-                  setup_seconds=t1 - t0, time_repeats=repeats)
+                  setup_seconds=t1 - t0, time_repeats=repeats,
+                  time_warmup=sum(runs[0][k] for k in PARTS),  # the discarded first render (seconds)
+                  time_runs=[{k: r[k] for k in PARTS} for r in runs[1:]])  # the kept ones: their medians above
     from ..core.render_job import evaluator_identity
     from ..core.scene_spec import content_hash
 
@@ -89,22 +91,21 @@ def run_point(point: StudyPoint) -> dict:
     return record
 
 
-TIME_REPEATS = 3  # Cycles: timed renders after one discarded warm-up render (shader compile, scene sync)
+PARTS = ("generation", "render", "accumulate")
+TIME_REPEATS = 3  # timed renders per point, after one discarded warm-up (shader compile, scene sync, caches)
 
 
-def _timed_runs(point) -> int:
-    """Renders per Cycles point: 1 warm-up + TIME_REPEATS (SAMPLING_LAB_TIME_REPEATS overrides); twins: 1."""
+def _timed_runs() -> int:
+    """Renders per point, twin or Cycles alike: 1 warm-up + TIME_REPEATS (SAMPLING_LAB_TIME_REPEATS overrides).
+
+    Three is the fewest whose median drops one slow outlier; a twin point costs 4 renders of
+    milliseconds to a few seconds, so the default twin study stays a few minutes on 2 workers."""
     import os
 
-    if point.evaluator == "twin":
-        return 1
     return 1 + max(1, int(os.environ.get("SAMPLING_LAB_TIME_REPEATS", TIME_REPEATS)))
 
 
 def _median_timing(runs: list[dict]) -> tuple[dict, int]:
     """The first of several renders is the warm-up and is dropped; the rest give median times."""
     timed = runs[1:] if len(runs) > 1 else runs
-    keys = ("generation", "render", "accumulate")
-    return {k: float(np.median([r[k] for r in timed])) for k in keys}, len(timed)
-
-
+    return {k: float(np.median([r[k] for r in timed])) for k in PARTS}, len(timed)

@@ -4,8 +4,9 @@
 Every scene's plot has the same look: one colour and marker per method across all scenes, the same
 axis ranges, the median over seeds as the line and the spread over seeds (min .. max) as a band,
 log axes whose ticks are the spp actually measured (1, 4, 16, ...) and plain seconds (0.01, 0.1, 1).
-Times are what the records say: for Cycles points the median of repeats after one discarded warm-up
-render (addon/blender/study_point.py), so shader compile and scene sync are not in them."""
+Times are what the records say: for every point, twin or Cycles, the median of repeats after one
+discarded warm-up render (addon/blender/study_point.py), so shader compile, scene sync and first-call
+costs are not in them."""
 
 from __future__ import annotations
 
