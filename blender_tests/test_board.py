@@ -7,6 +7,8 @@ import sys
 import numpy as np
 import pytest
 from conftest import ROOT
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 
 @pytest.fixture(scope="module")
@@ -28,12 +30,13 @@ def _demo_items(n=7, w=96, h=64):
 
 
 def test_layout_fills_the_frame_without_blender():
-    """The demo's content (reference + 7 results of 96x64): 4 x 2 tiles at 3x, no empty region
-    larger than one tile, labels >= 2 % of the height, nothing overlapping, insets show pixels."""
+    """The demo's content (reference + 7 results of 96x64): 4 x 2 tiles at 3x on a board of its
+    content's size inside the 1920 x 1080 frame, no empty region larger than one tile, labels >= 2 %
+    of the height, nothing overlapping, insets show pixels."""
     from addon.core import board_layout as bl
 
     plan = bl.plan_board(_demo_items(), "checkerboard 96x64", key={"hi": "0.846"})
-    assert (plan.width, plan.height) == (1920, 1080)
+    assert plan.width <= 1920 and plan.height <= 1080
     assert (plan.columns, plan.rows, plan.magnify) == (4, 2, 3)
     area, w, h = bl.largest_empty_area(plan)
     assert area <= plan.tile[0] * plan.tile[1] and not (w >= plan.tile[0] and h >= plan.tile[1])
@@ -85,7 +88,66 @@ def test_arrangements_give_references_their_cells():
             "results": ["regular_1", "jitter_1", "regular_16", "jitter_16"]}
     res = {k: bl.Item(k, "result", 48, 32) for k in grid["results"]}
     items = bl.arrange(grid, res, {"reference": bl.Item("reference", "reference", 48, 32)})
-    assert {it.key: it.cell for it in items}["jitter_16"] == (2, 1)
+    cells = {it.key: it.cell for it in items}
+    assert cells["jitter_16"] == (2, 1)
+    # Every row of a methods x spp grid opens with the reference (a repeat of the same tile).
+    assert cells["reference"] == (0, 0) and cells["reference@row2"] == (0, 1)
+    assert next(it for it in items if it.key == "reference@row2").source == "reference"
+
+
+def _grid_items(rows: int, methods: int, w: int, h: int):
+    from addon.core import board_layout as bl
+
+    names = ["regular", "jitter", "halton", "sobol", "poisson", "best_candidate"][:methods]
+    spps = [4 ** i for i in range(rows)]
+    layout = {"arrangement": "grid", "columns": names, "rows": spps,
+              "results": [f"{m}_{s}" for s in spps for m in names]}
+    res = {k: bl.Item(k, "result", w, h, [f"{k.rsplit('_', 1)[0].title()}  {k.rsplit('_', 1)[1]} spp",
+                                          "RMSE 0.0460  dE 1.18  0.06 s"]) for k in layout["results"]}
+    ref = bl.Item("reference", "reference", w, h, ["Reference", "twin, jitter 4096 spp"])
+    return bl.arrange(layout, res, {"reference": ref})
+
+
+TITLE = "edge  48x32: error = mean |image - reference| (twin, jitter 4096 spp), linear"
+
+
+@settings(max_examples=30, deadline=None)
+@given(rows=st.integers(1, 5), methods=st.integers(1, 6), w=st.sampled_from([24, 48, 96]),
+       h=st.sampled_from([16, 32, 64]))
+def test_grid_boards_leave_no_empty_region_larger_than_a_tile(rows, methods, w, h):
+    """methods x spp grids of 1..5 rows x 1..6 method columns: every row opens with the reference,
+    so no cell is free and no empty region on the board is larger than one tile."""
+    from addon.core import board_layout as bl
+
+    plan = bl.plan_board(_grid_items(rows, methods, w, h), TITLE, key={"hi": "0.5"})
+    assert (plan.columns, plan.rows) == (1 + methods, rows)
+    assert sorted(r for k, (c, r) in plan.cells.items() if k.startswith("reference")) == list(range(rows))
+    area, ew, eh = bl.largest_empty_area(plan)
+    assert area <= plan.tile[0] * plan.tile[1], (area, ew, eh, plan.tile, plan.width, plan.height)
+    assert bl.text_overflow(plan) == []
+
+
+@settings(max_examples=40, deadline=None)
+@given(n=st.integers(1, 12), w=st.integers(32, 256), h=st.integers(32, 256))
+def test_sequence_boards_fill_their_frame(n, w, h):
+    """A sequence of 1..12 tiles (the reference + n - 1 results) of any size from 32 to 256 px: no
+    empty region larger than one tile (no band of spare space around a short row), labels >= 2 % of
+    the board height, no label past its tile, every picture at an integer magnification."""
+    from addon.core import board_layout as bl
+
+    items = _demo_items(n - 1, w, h)
+    plan = bl.plan_board(items, TITLE, key={"hi": "0.846"})
+    area, ew, eh = bl.largest_empty_area(plan)
+    assert area <= plan.tile[0] * plan.tile[1], (area, ew, eh, plan.tile, plan.width, plan.height)
+    assert min(lab.size for lab in plan.labels) >= 0.02 * plan.height
+    assert bl.text_overflow(plan) == []
+    assert isinstance(plan.magnify, int) and plan.magnify >= 1
+    for it in items:
+        for part in ("image", "error") if it.kind == "result" else ("image",):
+            box = plan.box(it.key, part)
+            assert (box.width, box.height, box.magnify) == (w * plan.magnify, h * plan.magnify, plan.magnify)
+    for box in (b for b in plan.boxes if b.part == "inset"):
+        assert box.width == plan.inset_window * box.magnify and box.magnify == plan.inset_factor >= 1
 
 
 def test_largest_empty_rectangle_against_brute_force():
@@ -116,13 +178,13 @@ def test_board_png_holds_every_tile_pixel_exact(results):
     from PIL import Image
 
     board = np.asarray(Image.open(results / "board.png").convert("RGB"))
-    assert board.shape[1] >= 1920 and board.shape[0] >= 1080
     drawn = json.loads((results / "board_layout.json").read_text())
+    assert [board.shape[1], board.shape[0]] == drawn["size"] and board.shape[1] <= 1920 and board.shape[0] <= 1080
     tile_w, tile_h = drawn["tile"]
     area, w, h = _empty_on_png(board)
-    # A methods x spp grid has one free cell (column 0 of row 2, under the reference): the largest
-    # empty region holds that one tile (with the gaps around it), never two.
-    assert w < 2 * tile_w and h < 2 * tile_h and area < 2 * tile_w * tile_h, (area, w, h, drawn["tile"])
+    # A methods x spp grid opens every row with the reference: no free cell, no empty region larger
+    # than one tile.
+    assert area <= tile_w * tile_h, (area, w, h, drawn["tile"])
     for text in drawn["texts"]:  # measured glyph widths stay inside the tile; labels >= 2 % high
         assert text["size"] >= 0.02 * board.shape[0]
         if text["key"] != "board":
@@ -146,12 +208,41 @@ def test_board_png_holds_every_tile_pixel_exact(results):
         got = board[p["y"]:p["y"] + p["height"], p["x"]:p["x"] + p["width"]]
         assert np.array_equal(got, want), p["name"]
     reference = np.asarray(Image.open(results / "reference.png").convert("RGB"))  # the reference is a tile
-    box = next(b for b in drawn["boxes"] if b["key"] == "reference" and b["part"] == "image")
-    m = box["magnify"]
-    assert np.array_equal(board[box["y"]:box["y"] + box["height"], box["x"]:box["x"] + box["width"]],
-                          np.repeat(np.repeat(reference, m, axis=0), m, axis=1))
+    refs = [b for b in drawn["boxes"] if b["key"].startswith("reference") and b["part"] == "image"]
+    assert len(refs) == len({b["y"] for b in refs}) == 2  # one per row (spp 1, 16)
+    for box in refs:
+        m = box["magnify"]
+        assert np.array_equal(board[box["y"]:box["y"] + box["height"], box["x"]:box["x"] + box["width"]],
+                              np.repeat(np.repeat(reference, m, axis=0), m, axis=1)), box["key"]
     inset = next(b for b in drawn["boxes"] if b["part"] == "inset")
     assert inset["magnify"] >= 6
+
+
+def test_three_row_grid_board_png_has_no_empty_region_larger_than_a_tile(tmp_path):
+    """A real methods x spp board of three rows (spp 1, 4, 16): each row opens with the reference,
+    drawn pixel-exact; the exported PNG has no background region larger than one tile."""
+    from PIL import Image
+
+    out = tmp_path / "three"
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "compare.py"), "--scene", "edge", "--evaluator",
+                           "twin", "--methods", "regular,jitter", "--spp", "1,4,16", "--resolution", "32x24",
+                           "--quiet", "--out", str(out)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    board = np.asarray(Image.open(out / "board.png").convert("RGB"))
+    drawn = json.loads((out / "board_layout.json").read_text())
+    tile_w, tile_h = drawn["tile"]
+    area, w, h = _empty_on_png(board)
+    assert area <= tile_w * tile_h, (area, w, h, drawn["tile"], drawn["size"])
+    reference = np.asarray(Image.open(out / "reference.png").convert("RGB"))
+    refs = [b for b in drawn["boxes"] if b["key"].startswith("reference") and b["part"] == "image"]
+    rows = sorted({p["y"] for p in drawn["placements"]})
+    assert sorted(b["y"] for b in refs) == rows and len(rows) == 3
+    assert len({b["x"] for b in refs}) == 1 and refs[0]["x"] < min(p["x"] for p in drawn["placements"])
+    for box in refs:
+        m = box["magnify"]
+        assert np.array_equal(board[box["y"]:box["y"] + box["height"], box["x"]:box["x"] + box["width"]],
+                              np.repeat(np.repeat(reference, m, axis=0), m, axis=1)), box["key"]
+    assert {b["key"] for b in drawn["boxes"] if b["part"] == "scale"} == {b["key"] for b in refs}  # keys repeat
 
 
 def test_board_blend_has_labels_point_clouds_and_reruns_reuse(results, fresh_blender):

@@ -185,7 +185,7 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
         parts = plan.parts(key_name)
         stem = key_name.replace("/", "_")
         if it.kind == "reference":
-            parent = next(p for p, k in ref_keys.items() if k == key_name)
+            parent = next(p for p, k in ref_keys.items() if k == (it.source or key_name))  # repeats: same image
             _picture(scene, f"{key_name} image", _display_bytes(parent / "reference.png", references[parent]),
                      results_dir / f"board_{stem}_image.png", parts["image"])
             _draw_key(scene, key_name, parts, results_dir, stem)
@@ -234,7 +234,7 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
         labels[key_name] = tuple(it.lines)
     names = {"line1": "label", "line2": "figures", "line3": "error scale"}
     for lab in plan.labels:
-        obj_name = "Board title" if lab.key == "board" else f"{lab.key} {names.get(lab.part, lab.part)}"
+        obj_name = f"Board {lab.part}" if lab.key == "board" else f"{lab.key} {names.get(lab.part, lab.part)}"
         texts[obj_name] = _text(scene, obj_name, lab, ink)
     widths = _text_widths(scene, texts)
     board_json = {"placements": [p.__dict__ for p in placements], "labels": labels,

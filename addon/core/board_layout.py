@@ -1,7 +1,7 @@
 """The comparison board's layout as plain data: tiles in, rectangles and labels out (no bpy).
 
-A board is a grid of equal cells on a canvas of at least 1920 x 1080 (a projector's frame). Each
-cell holds one tile. A *result* tile is
+A board is a grid of cells: rows of one height, each column as wide as its widest content (the
+pictures, or label lines longer than them). Each cell holds one tile. A *result* tile is
 
     +-----------------+-------+
     | image  (x m)    | inset |   image and error map at the same integer magnification m,
@@ -13,25 +13,55 @@ cell holds one tile. A *result* tile is
     label line 1 (method, spp, mode)
     label line 2 (RMSE, dE2000, seconds)
 
-A *reference* tile has the reference image where a result has its image, and the key (the one
-error colour scale with its numbers, what point colours mean, what the inset is) where a result
-has its error map. The magnification and the number of columns are chosen from the content so
-the grid fills the frame; spare space is spread evenly between cells, so no empty region on the
-board is larger than one tile (``largest_empty_rectangle`` measures it). Labels are at least 2 %
-of the board height.
+(the pictures centred in a column that its labels made wider). A *reference* tile has the
+reference image where a result has its image, and the key (the one error colour scale with its
+numbers, what point colours mean, what the inset is) where a result has its error map. In a
+methods x spp grid every row opens with the reference (the same image and key, repeated), so each
+row reads "reference | method A | method B ..." and column 0 has no empty cell.
+
+Size rule. The magnification and the number of columns are chosen so the content fits a
+1920 x 1080 frame (a projector's) with the biggest pixels, then with at most one free cell, then
+filling most of the screen when shown fitted to it; content too large for the frame grows the
+frame (16:9, labels with it) until it fits. Labels are sized from that frame: 2 % of its height.
+The board is then exactly its content (tiles, title, one 16 px gap around and between tiles) on
+both axes, never stretched to the frame. So it is never larger than the frame: a projector that
+fits it to the screen shows every pixel and label at least as large as a 1920 x 1080 board would,
+one shown 1:1 keeps its integer magnification, and labels are at least 2 % of the board height
+(at most the frame's). No band of spare space is left on either axis: a board stretched along one
+axis would hold up to one magnification step of spare space there, and at 1x that is more than a
+tile. (Only when no 16:9 frame holds the labels' width, e.g. 7 label-bound columns, is the board
+wider than its frame: the narrowest whose height fits, with the biggest pixels that width allows.)
+The title wraps onto as many lines as the tiles' width needs, centred. In reading order
+(``sequence``) at most one cell is left free, and a short last row is centred, so the free space
+splits into two halves. No empty region on the board is larger than one tile
+(``largest_empty_area`` measures the plan, ``largest_empty_on_image`` the exported PNG).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 
 MIN_SIZE = (1920, 1080)
-MARGIN = 24
+MARGIN = CELL_GAP = 16  # around the board and between tiles: one gap everywhere
 GAP = 8  # inside a tile
-CELL_GAP = 16  # between tiles, before spare space is spread
 LABEL_FRACTION = 0.02  # label height >= 2 % of the board height
-CHAR_WIDTH = 0.56  # a generous average advance of Blender's UI font, in font sizes
+# Glyph advances of the font Blender draws text objects with ('Bfont Regular'), in font sizes, for
+# printable ASCII: measured on 4.5.15 and 5.3.0 (equal) as the width of "a" + 20 x c + "a" less "aa",
+# over 20. A string's width is the sum of its advances (slightly above its glyphs' extent), plus
+# TEXT_SAFETY; a character outside the table counts as UNKNOWN_ADVANCE (wider than any in it).
+_ADVANCE_CHARS = '0123456789abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ!"#$%&\'()*+,-./:;<=>?@[\\]^_`{|}~ '
+_ADVANCE_VALUES = (
+    0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.427, 0.5, 0.438, 0.51, 0.479, 0.25,
+    0.427, 0.5, 0.219, 0.219, 0.479, 0.219, 0.771, 0.5, 0.552, 0.5, 0.5, 0.396, 0.385, 0.333, 0.5, 0.438,
+    0.719, 0.5, 0.438, 0.417, 0.667, 0.563, 0.708, 0.75, 0.5, 0.469, 0.74, 0.729, 0.25, 0.25, 0.656, 0.49,
+    0.781, 0.781, 0.823, 0.51, 0.823, 0.604, 0.458, 0.604, 0.708, 0.604, 1.042, 0.708, 0.604, 0.646, 0.271, 0.354,
+    0.584, 0.542, 0.68, 0.625, 0.188, 0.323, 0.323, 0.417, 0.584, 0.219, 0.323, 0.219, 0.281, 0.219, 0.219, 0.584,
+    0.584, 0.584, 0.333, 1.01, 0.333, 0.281, 0.333, 0.469, 0.5, 0.333, 0.333, 0.26, 0.333, 0.584, 0.278,
+)
+ADVANCE = dict(zip(_ADVANCE_CHARS, _ADVANCE_VALUES))
+UNKNOWN_ADVANCE = 1.1
+TEXT_SAFETY = 1.03
 LINE = 1.3  # line pitch, in font sizes
 INSET_FACTOR = 10  # the inset shows pixels as 10 x 10 blocks (at least 6 when tiles are small)
 MIN_INSET_FACTOR = 6
@@ -48,6 +78,7 @@ class Item:
     height: int
     lines: list[str] = field(default_factory=list)
     cell: tuple[int, int] | None = None  # (col, row); None = reading order
+    source: str | None = None  # the key of the tile this one repeats (a grid's reference in every row)
 
 
 @dataclass
@@ -69,11 +100,15 @@ class Label:
     x: int
     y: int  # top of the line box
     size: int
-    align: str = "LEFT"
+    align: str = "LEFT"  # LEFT: x is the left end; RIGHT: the right end; CENTER: the middle
 
     @property
     def est_width(self) -> int:
-        return math.ceil(CHAR_WIDTH * self.size * len(self.text))
+        return text_width(self.text, self.size)
+
+    @property
+    def left(self) -> int:
+        return self.x - {"RIGHT": self.est_width, "CENTER": self.est_width // 2}.get(self.align, 0)
 
 
 @dataclass
@@ -91,6 +126,7 @@ class BoardPlan:
     labels: list[Label]
     cells: dict[str, tuple[int, int]]
     origins: dict[str, tuple[int, int]]
+    column_widths: list[int] = field(default_factory=list)  # tile is (the widest, the height)
 
     def box(self, key: str, part: str) -> Box:
         return next(b for b in self.boxes if b.key == key and b.part == part)
@@ -115,21 +151,64 @@ class _Geometry:
     img_h: int
 
 
-def _geometry(w: int, h: int, m: int, label: int, chars: int = 0, lines: int = 2) -> _Geometry:
+def _geometry(w: int, h: int, m: int, label: int, lines: int = 2) -> _Geometry:
+    """The pictures of a tile at magnification m; tile_w is the pictures' width (image + side column)."""
     img_w, img_h = w * m, h * m
     column = 2 * img_h + GAP  # image + gap + error map
     side = max(24, (column - 2 * GAP) // 3)
-    tile_w = max(img_w + GAP + side, math.ceil(CHAR_WIDTH * label * chars))  # the labels fit the tile
     tile_h = column + GAP + _label_block(label, lines)
-    return _Geometry(m, side, tile_w, tile_h, img_w, img_h)
+    return _Geometry(m, side, img_w + GAP + side, tile_h, img_w, img_h)
+
+
+def _column_widths(items: list[Item], cells: dict, ncols: int, g: _Geometry, label: int,
+                   key_width: int) -> list[int]:
+    """Each column as wide as its widest content: the pictures (a reference has no side column), or a
+    tile's label lines, or a reference's key (the rows of it that are drawn)."""
+    widths = [0] * ncols
+    for it in items:
+        col = cells[it.key][0]
+        need = max([_picture_width(it, g), *(text_width(t, label) for t in it.lines[:MAX_LINES])])
+        widths[col] = max(widths[col], need, key_width if it.kind == "reference" else 0)
+    return widths
+
+
+def _picture_width(it: Item, g: _Geometry) -> int:
+    return g.tile_w if it.kind == "result" else g.img_w
 
 
 def _label_block(label: int, lines: int = 2) -> int:
     return math.ceil(lines * LINE * label)
 
 
-def _title_block(label: int) -> int:
-    return math.ceil(LINE * round(1.4 * label)) + GAP
+def _title_size(label: int) -> int:
+    return round(1.4 * label)
+
+
+def _title_block(label: int, lines: int = 1) -> int:
+    return math.ceil(lines * LINE * _title_size(label)) + GAP
+
+
+def text_width(text: str, size: int) -> int:
+    """A text's width in board pixels at this font size (the advances table, a little generous)."""
+    return math.ceil(TEXT_SAFETY * size * sum(ADVANCE.get(c, UNKNOWN_ADVANCE) for c in text))
+
+
+def wrap_title(title: str, size: int, width: int) -> list[str]:
+    """The title's lines: words packed greedily into lines no wider than width (a longer word
+    keeps a line of its own)."""
+    lines: list[str] = []
+    for word in title.split():
+        if lines and text_width(f"{lines[-1]} {word}", size) <= width:
+            lines[-1] = f"{lines[-1]} {word}"
+        else:
+            lines.append(word)
+    return lines or [""]
+
+
+def _screen_fill(width: int, height: int, frame: tuple[int, int]) -> float:
+    """The part of the frame a width x height board covers when shown fitted to it (aspect kept)."""
+    fit = min(frame[0] / width, frame[1] / height)
+    return width * height * fit * fit / (frame[0] * frame[1])
 
 
 def _flow_cells(items: list[Item], columns: int) -> dict[str, tuple[int, int]]:
@@ -141,93 +220,124 @@ def plan_board(items: list[Item], title: str, *, key: dict | None = None, magnif
     """Choose magnification and columns so the tiles fill the frame, then place every part.
 
     Items with ``cell`` keep it (grids: methods x spp, scenes x methods); otherwise they flow in
-    reading order over the number of columns that gives the largest magnification, then the
-    fullest frame. Every image dimension is an integer multiple of its pixels."""
+    reading order over the number of columns that gives the largest magnification, then at most
+    one free cell, then the fullest screen. The board is its content's size (the module's size
+    rule). Every image dimension is an integer multiple of its pixels."""
     if not items:
         raise ValueError("board: nothing to lay out (no results)")
+    key = key or {}
     w = max(it.width for it in items)
     h = max(it.height for it in items)
     fixed = all(it.cell is not None for it in items)
-    label = math.ceil(LABEL_FRACTION * min_size[1])
-    chars = max((len(line) for it in items for line in it.lines[:MAX_LINES]), default=0)
     lines = max(2, min(MAX_LINES, max(len(it.lines) for it in items)))
-    fallback: tuple | None = None
+    has_key = any(it.kind == "reference" for it in items)
+    n = len(items)
+    # Reading order leaves at most one cell free (one row of n always qualifies).
+    flow_choices = [c for c in range(1, n + 1) if -(-n // c) * c - n <= 1]
+    best = fallback = None
     # Content too large for the frame grows the frame (16:9 kept) and with it the labels, until it fits.
     for step in range(16):
         frame = (round(min_size[0] * 1.2 ** step), round(min_size[1] * 1.2 ** step))
         label = math.ceil(LABEL_FRACTION * frame[1])
-        best = None
-        col_choices = [None] if fixed else range(1, len(items) + 1)
-        for cols in col_choices:
+        for cols in [None] if fixed else flow_choices:
             cells = {it.key: it.cell for it in items if it.cell is not None} if cols is None else \
                 _flow_cells(items, cols)
             ncols = 1 + max(c for c, _ in cells.values())
             nrows = 1 + max(r for _, r in cells.values())
-            holes = ncols * nrows - len(items)
+            holes = ncols * nrows - n
             for m in ([magnify] if magnify else range(max_magnify, 0, -1)):
-                g = _geometry(w, h, m, label, chars, lines)
-                need_w = 2 * MARGIN + ncols * g.tile_w + (ncols - 1) * CELL_GAP
-                need_h = 2 * MARGIN + _title_block(label) + nrows * g.tile_h + (nrows - 1) * CELL_GAP
-                if fallback is None or need_w * need_h < fallback[0]:
-                    fallback = (need_w * need_h, label, (g, cells, ncols, nrows, need_w, need_h))
+                g = _geometry(w, h, m, label, lines)
+                key_w = _key_width(_key_rows(key, *_inset(g.side, w, h), label, g.img_h), label) if has_key else 0
+                widths = _column_widths(items, cells, ncols, g, label, key_w)
+                tiles_w = sum(widths) + (ncols - 1) * CELL_GAP
+                title_lines = wrap_title(title, _title_size(label), tiles_w)
+                need_w = 2 * MARGIN + max(tiles_w, max(text_width(t, _title_size(label)) for t in title_lines))
+                need_h = 2 * MARGIN + _title_block(label, len(title_lines)) + nrows * g.tile_h + (nrows - 1) * CELL_GAP
+                found = (label, g, cells, widths, nrows, need_w, need_h, title_lines)
+                # If no frame holds the labels' width: the narrowest board whose height fits its frame (labels
+                # >= 2 %), with the biggest pixels that width allows; failing that, the smallest board.
+                rank = (need_h > frame[1], need_w if need_h <= frame[1] else need_w * need_h, -m)
+                if fallback is None or rank < fallback[0]:
+                    fallback = (rank, found)
                 if need_w <= frame[0] and need_h <= frame[1]:
-                    used = (ncols * g.tile_w * nrows * g.tile_h) / (frame[0] * frame[1])
-                    # Prefer bigger pixels, then at most one free cell, then a fuller frame.
-                    score = (m, -max(0, holes - 1), used)
+                    # Prefer bigger pixels, then at most one free cell, then a board that fills more of the
+                    # screen when shown fitted to it.
+                    score = (m, -max(0, holes - 1), _screen_fill(need_w, need_h, frame))
                     if best is None or score > best[0]:
-                        best = (score, g, cells, ncols, nrows, need_w, need_h)
+                        best = (score, found)
                     break
         if best is not None:
             break
-    if best is not None:
-        _, g, cells, ncols, nrows, need_w, need_h = best
-    else:  # labels too long for any frame: the board takes the size the content needs
-        assert fallback is not None
-        _, label, (g, cells, ncols, nrows, need_w, need_h) = fallback
-    # A grown frame shrinks back to its content (never below the minimum): labels stay >= 2 %.
-    board_w, board_h = max(min_size[0], need_w), max(min_size[1], need_h)
-    return _place(items, title, key or {}, g, cells, ncols, nrows, board_w, board_h, need_w, need_h, label, w, h)
+    assert fallback is not None
+    # Labels too long for any frame: the board takes the size the content needs.
+    label, g, cells, widths, nrows, need_w, need_h, title_lines = (best or fallback)[1]
+    return _place(items, title_lines, key, g, cells, widths, nrows, need_w, need_h, label, w, h,
+                  centre_last=not fixed)
 
 
-def _spread(spare: int, n: int) -> list[int]:
-    """Offsets that spread spare pixels evenly over the n + 1 gaps around n cells."""
-    return [round(spare * (i + 1) / (n + 1)) for i in range(n)]
-
-
-def _place(items, title, key, g: _Geometry, cells, ncols, nrows, board_w, board_h, need_w, need_h,
-           label, w, h) -> BoardPlan:
-    title_size = round(1.4 * label)
-    top = MARGIN + _title_block(label)
-    dx = _spread(board_w - need_w, ncols)
-    dy = _spread(board_h - need_h, nrows)
+def _place(items, title_lines, key, g: _Geometry, cells, widths, nrows, board_w, board_h, label, w, h,
+           centre_last: bool = False) -> BoardPlan:
+    """Every box and label, on a board exactly as large as its content."""
+    ncols = len(widths)
+    title_size = _title_size(label)
+    top = MARGIN + _title_block(label, len(title_lines))
+    pitch = round(LINE * title_size)
+    # The title is centred over the board: what its lines leave free splits into two halves.
+    labels = [Label("board", "title" if i == 0 else f"title{i + 1}", text, board_w // 2, MARGIN + i * pitch,
+                    title_size, align="CENTER") for i, text in enumerate(title_lines)]
+    window, inset_factor = _inset(g.side, w, h)
+    col_x = [MARGIN + sum(widths[:c]) + c * CELL_GAP for c in range(ncols)]
+    last_row = sum(1 for c, r in cells.values() if r == nrows - 1)
+    # A short last row in reading order is centred: its free cell splits into two halves at its ends.
+    shift = (sum(widths[last_row:]) + (ncols - last_row) * CELL_GAP) // 2 if centre_last else 0
     boxes: list[Box] = []
-    labels = [Label("board", "title", title, MARGIN + (dx[0] if dx else 0), MARGIN, title_size)]
-    window = max(min(6, h, w), min(h, w, g.side // INSET_FACTOR))
-    inset_factor = max(1, g.side // window)
     origins = {}
     for it in items:
         col, row = cells[it.key]
-        x0 = MARGIN + col * (g.tile_w + CELL_GAP) + dx[col]
-        y0 = top + row * (g.tile_h + CELL_GAP) + dy[row]
+        x0 = col_x[col] + (shift if row == nrows - 1 else 0)
+        y0 = top + row * (g.tile_h + CELL_GAP)
         origins[it.key] = (x0, y0)
         m = g.m
-        boxes.append(Box(it.key, "image", x0, y0, it.width * m, it.height * m, m))
+        # Pictures (image, error map, side column) centred in a column its labels made wider than them.
+        px = x0 + (widths[col] - _picture_width(it, g)) // 2
+        boxes.append(Box(it.key, "image", px, y0, it.width * m, it.height * m, m))
         below = y0 + g.img_h + GAP
-        sx = x0 + g.img_w + GAP
+        sx = px + g.img_w + GAP
         if it.kind == "result":
-            boxes.append(Box(it.key, "error", x0, below, it.width * m, it.height * m, m))
+            boxes.append(Box(it.key, "error", px, below, it.width * m, it.height * m, m))
             boxes.append(Box(it.key, "inset", sx, y0, window * inset_factor, window * inset_factor, inset_factor))
             boxes.append(Box(it.key, "points", sx, y0 + g.side + GAP, g.side, g.side))
             boxes.append(Box(it.key, "spectrum", sx, y0 + 2 * (g.side + GAP), g.side, g.side))
         else:
-            kb, kl = _key(it.key, key, x0, below, g.tile_w, g.img_h, label, window, inset_factor)
+            kb, kl = _key(it.key, key, x0, below, widths[col], g.img_h, label, window, inset_factor)
             boxes += kb
             labels += kl
         ty = y0 + 2 * g.img_h + 2 * GAP
         for i, text in enumerate(it.lines[:MAX_LINES]):
             labels.append(Label(it.key, f"line{i + 1}", text, x0, ty + round(i * LINE * label), label))
-    return BoardPlan(board_w, board_h, g.m, ncols, nrows, (g.tile_w, g.tile_h), label, window, inset_factor,
-                     boxes, labels, cells, origins)
+    return BoardPlan(board_w, board_h, g.m, ncols, nrows, (max(widths), g.tile_h), label, window, inset_factor,
+                     boxes, labels, cells, origins, widths)
+
+
+def _inset(side: int, w: int, h: int) -> tuple[int, int]:
+    """The inset's window (pixels) and magnification for a side column of this width."""
+    window = max(min(6, h, w), min(h, w, side // INSET_FACTOR))
+    return window, max(1, side // window)
+
+
+def _key_rows(key: dict, window: int, factor: int, label: int, height: int) -> list[tuple[str, str, str]]:
+    """The key's rows that fit its height (last ones left out first): (kind, left text, right text)."""
+    rows = [("text", key.get("scale", "error"), ""),
+            ("scale", key.get("lo", "0"), key.get("hi", "max")),
+            ("legend", key.get("first", "first"), key.get("last", "last")),
+            ("text", key.get("inset", f"inset: worst {window}x{window} px, x{factor}"), "")]
+    return rows[:max(0, height // round(LINE * label))]
+
+
+def _key_width(rows: list[tuple[str, str, str]], label: int) -> int:
+    """The width the key's rows need: a text row its text, a bar row its two ends and a short bar."""
+    return max([0, *(text_width(a, label) if kind == "text" else
+                     text_width(a, label) + text_width(b, label) + 2 * GAP + label for kind, a, b in rows)])
 
 
 def _key(owner: str, key: dict, x0: int, y0: int, width: int, height: int, label: int, window: int,
@@ -239,14 +349,8 @@ def _key(owner: str, key: dict, x0: int, y0: int, width: int, height: int, label
     pitch = round(LINE * label)
     boxes: list[Box] = []
     labels: list[Label] = []
-    rows = [("text", key.get("scale", "error"), None, None),
-            ("scale", key.get("lo", "0"), key.get("hi", "max"), None),
-            ("legend", key.get("first", "first"), key.get("last", "last"), None),
-            ("text", key.get("inset", f"inset: worst {window}x{window} px, x{factor}"), None, None)]
-    y = y0
-    for i, (kind, a, b, _) in enumerate(rows):
-        if y + pitch > y0 + height:
-            break
+    for i, (kind, a, b) in enumerate(_key_rows(key, window, factor, label, height)):
+        y = y0 + i * pitch
         if kind == "text":
             labels.append(Label(owner, f"key{i}", a, x0, y, label))
         else:
@@ -256,7 +360,6 @@ def _key(owner: str, key: dict, x0: int, y0: int, width: int, height: int, label
             bx = x0 + left.est_width + GAP
             bw = width - left.est_width - right.est_width - 2 * GAP
             boxes.append(Box(owner, kind, bx, y + (pitch - label) // 2, max(bw, label), label))
-        y += pitch
     return boxes, labels
 
 
@@ -267,9 +370,8 @@ def text_overflow(plan: BoardPlan) -> list[Label]:
         if lab.key == "board":
             right = plan.width - MARGIN
         else:
-            right = plan.origins[lab.key][0] + plan.tile[0]
-        left = lab.x - lab.est_width if lab.align == "RIGHT" else lab.x
-        if left + lab.est_width > right or left < 0:
+            right = plan.origins[lab.key][0] + plan.column_widths[plan.cells[lab.key][0]]
+        if lab.left + lab.est_width > right or lab.left < 0:
             out.append(lab)
     return out
 
@@ -277,7 +379,7 @@ def text_overflow(plan: BoardPlan) -> list[Label]:
 def occupied(plan: BoardPlan) -> list[tuple[int, int, int, int]]:
     """(x, y, w, h) of everything drawn: boxes and the estimated boxes of the labels."""
     rects = [(b.x, b.y, b.width, b.height) for b in plan.boxes]
-    rects += [(lab.x - (lab.est_width if lab.align == "RIGHT" else 0), lab.y, lab.est_width, round(LINE * lab.size))
+    rects += [(lab.left, lab.y, lab.est_width, round(LINE * lab.size))
               for lab in plan.labels]
     return rects
 
@@ -347,7 +449,9 @@ def reference_lines(how: dict, scene_name: str | None) -> list[str]:
 def arrange(layout: dict, results: dict[str, Item], references: dict[str, Item]) -> list[Item]:
     """Give each tile its cell from board.json's arrangement; references become tiles too.
 
-    - ``grid`` (methods x spp): the reference in column 0 of the first row, results from column 1;
+    - ``grid`` (methods x spp): every row opens with the reference (column 0; the first row's is
+      the reference item itself, the others repeat it: same image and key, key ``<key>@row<r>``,
+      ``source`` naming the original), results from column 1;
     - ``scenes`` (scenes x methods): each scene's reference opens its row;
     - ``sequence`` (a hand-picked list): the reference first, then reading order (columns chosen
       by ``plan_board``)."""
@@ -360,9 +464,12 @@ def arrange(layout: dict, results: dict[str, Item], references: dict[str, Item])
     for key, ref in references.items():
         if arrangement == "scenes":
             ref.cell = (0, rows.index(key.split("/")[0]))
-        else:
-            ref.cell = (0, 0)
+            items.append(ref)
+            continue
+        ref.cell = (0, 0)
         items.append(ref)
+        items += [replace(ref, key=f"{key}@row{r + 1}", lines=list(ref.lines), cell=(0, r), source=key)
+                  for r in range(1, len(rows))]
     col_keys = [str(c).replace(":", "-") for c in cols]  # a result key names a column as its folder does
     for key in order:
         res = results[key]
