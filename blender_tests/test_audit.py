@@ -11,7 +11,10 @@ runs in well under a minute and every run sees the same cases:
 - radical inverses: Halton and Hammersley against a `fractions.Fraction` radical inverse;
 - Poisson disk: minimum distance >= r in the pattern's own metric, maximality with dense probes,
   and a seed-averaged periodogram without spikes, with plain dart throwing as the reference;
-- best candidate: the point Mitchell's naive search picks from the same candidate stream;
+- best candidate: the point Mitchell's naive search picks from the same candidates, at every
+  step, also where the fast search only counts the candidates that cannot win (the audit draws
+  them); those candidates uniform; a run's prefix independent of its length; the patterns
+  distributed as those of a plain Mitchell search;
 - random: uniform and independent (seed-averaged periodogram flat);
 - the filter support: one rule for weight and splat, samples exactly on pixel corners and edges.
 """
@@ -344,9 +347,71 @@ def test_best_candidate_is_mitchell_naive_search(n, quality, toroidal, seed):
     assert np.array_equal(got, mitchell_naive(n, seed, quality, toroidal))
 
 
-def test_best_candidate_cached_range_is_mitchell_naive_search():
+def test_best_candidate_table_starts_as_mitchell_naive_search():
+    """The steps with fewer than 2048 candidates (the first 204 at q = 10) draw all of them."""
     got = generate("best_candidate", 300, seed=0)  # served from a table (shipped or cached)
-    assert np.array_equal(got, mitchell_naive(300, 0, 10, True))
+    assert np.array_equal(got[:205], mitchell_naive(205, 0, 10, True))
+
+
+def naive_winner(candidates: np.ndarray, points: np.ndarray, toroidal: bool) -> int:
+    """Mitchell's rule on one step: the candidate farthest from its nearest sample (first on ties)."""
+    d = np.abs(candidates[:, None, :] - points[None, :, :])
+    if toroidal:
+        d = np.minimum(d, 1.0 - d)
+    return int(np.argmax((d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]).min(axis=1)))
+
+
+@settings(AUDIT, max_examples=4)
+@given(n=st.integers(250, 330), quality=st.sampled_from([10, 20]), toroidal=st.booleans(), seed=seeds)
+def test_best_candidate_every_step_is_the_argmax_over_all_its_candidates(n, quality, toroidal, seed):
+    """At every step the audit sees all k*q candidates (those the fast search only counted are
+    drawn from the audit's generator): the winner is the naive argmax, the count is k*q, and
+    over the run the candidates are uniform on the square (chi-square over 32 x 32 cells)."""
+    from scipy.stats import chisquare
+
+    from addon.core.best_candidate import _best_candidate_2d
+
+    bins = 32
+    hist = np.zeros((bins, bins), dtype=np.int64)
+    lazy_steps = []
+
+    def step(k, candidates, winner, points):
+        assert len(candidates) == k * quality
+        assert winner == naive_winner(candidates, points, toroidal), k
+        if k * quality >= 2048:
+            lazy_steps.append(k)
+            np.add.at(hist, tuple((candidates * bins).astype(int).T), 1)
+
+    got = _best_candidate_2d(n, np.random.default_rng(seed), quality, toroidal,
+                             check=(np.random.default_rng(seed + 1), step))
+    assert len(lazy_steps) > 40
+    assert chisquare(hist.ravel()).pvalue > 1e-4
+    assert np.array_equal(got, generate("best_candidate", n, seed=seed, quality=quality, toroidal=toroidal))
+
+
+@settings(AUDIT, max_examples=6)
+@given(short=st.sampled_from([1, 204, 255, 256, 257, 700, 1023, 1024]), toroidal=st.booleans(), seed=seeds)
+def test_best_candidate_prefix_does_not_depend_on_the_run_length(short, toroidal, seed):
+    """Progressive: the first n points of a longer run are the n-point run, across the grid epochs."""
+    from addon.core.best_candidate import best_candidate
+
+    long = best_candidate(1100, 2, np.random.default_rng(seed), 10, toroidal)
+    assert np.array_equal(best_candidate(short, 2, np.random.default_rng(seed), 10, toroidal), long[:short])
+
+
+def test_best_candidate_patterns_distributed_as_plain_mitchell():
+    """Against the plain search from the definition (every candidate drawn, other seeds): the
+    nearest-neighbour distances of 140-point, q = 25 patterns (lazy from k = 82) agree (KS)."""
+    from scipy.spatial import cKDTree
+    from scipy.stats import ks_2samp
+
+    def nn(p):
+        return cKDTree(p, boxsize=1.0).query(p, k=2)[0][:, 1]
+
+    ours = np.concatenate([nn(generate("best_candidate", 140, seed=s, quality=25)) for s in range(16)])
+    ref = np.concatenate([nn(mitchell_naive(140, 1000 + s, 25, True)) for s in range(16)])
+    assert ks_2samp(ours, ref).pvalue > 1e-3
+    assert abs(ours.mean() / ref.mean() - 1) < 0.01
 
 
 def test_best_candidate_spectrum_has_no_spike():

@@ -119,9 +119,12 @@ def test_poisson_min_distance_maximal_and_errors():
 
 
 def test_best_candidate_exact_argmax_and_prefix():
+    """Steps with fewer than STAGE1_FROM candidates draw them all, as the naive search does: the
+    same bits (later steps: test_audit checks each against all its candidates)."""
+    plain = bc.STAGE1_FROM // 10
     for toroidal in (True, False):
-        fast = bc.best_candidate(400, 2, np.random.default_rng(9), 10, toroidal)
-        naive = bc.best_candidate_naive(400, 2, np.random.default_rng(9), 10, toroidal)
+        fast = bc.best_candidate(plain, 2, np.random.default_rng(9), 10, toroidal)
+        naive = bc.best_candidate_naive(plain, 2, np.random.default_rng(9), 10, toroidal)
         assert np.array_equal(fast, naive)
     long = generate("best_candidate", 300, seed=4)
     assert np.array_equal(generate("best_candidate", 120, seed=4), long[:120])
@@ -241,6 +244,10 @@ def test_shipped_best_candidate_tables_are_the_computed_ones_and_small():
         assert table.shape == (size, 2) and (table >= 0).all() and (table < 1).all()
         # A table is one run of the stream: its prefix is the computed shorter run, bit for bit.
         assert np.array_equal(table[:300], bc.best_candidate(300, 2, np.random.default_rng(seed), 10, torus))
+    # One whole table made again on this line (numpy 1.26 or 2.x): the same bits as the shipped one.
+    seed, torus, size = bc.SHIPPED[0]
+    assert np.array_equal(np.load(bc.SHIPPED_DIR / bc.shipped_name(seed, torus, size)),
+                          bc.best_candidate(size, 2, np.random.default_rng(seed), 10, torus))
     assert total < 3 * 2**20
     seed, torus, _ = bc.SHIPPED[0]
     assert np.array_equal(generate("best_candidate", 1000, seed=seed, toroidal=torus),

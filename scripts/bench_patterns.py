@@ -65,19 +65,25 @@ def main(args) -> int:
                     "goal_speedup": 25, "goal_rho": 0.78, "ours": coverage(ours), "scipy": coverage(ref)})
     from addon.core.best_candidate import best_candidate, best_candidate_naive
 
+    def dmin_rho(pts):
+        return float(cKDTree(pts, boxsize=1.0).query(pts, k=2)[0][:, 1].min() / hexagonal_distance(len(pts)))
+
     small = 400  # the naive O(k q k) search, side by side, where it still runs in seconds
     t_naive, naive = timed(lambda: best_candidate_naive(small, 2, np.random.default_rng(0)), repeat=1)
     t_fast, fast = timed(lambda: best_candidate(small, 2, np.random.default_rng(0)), repeat=1)
+    same = np.flatnonzero((naive != fast).any(axis=1))
+    # Steps with < 2048 candidates draw them all (the same bits); later ones draw only those that
+    # can win, so the points differ from here on but are Mitchell's (test_audit checks each step).
     records.append({"case": f"best_candidate q=10 n={small} vs naive", "ours_s": t_fast, "naive_s": t_naive,
-                    "speedup": t_naive / t_fast, "identical": bool(np.array_equal(naive, fast))})
+                    "speedup": t_naive / t_fast, "identical_first": int(same[0]) if same.size else small,
+                    "rho_ours": dmin_rho(fast), "rho_naive": dmin_rho(naive)})
     for n, goal in ((2560, 0.5), (16384, 10.0)) if not args.quick else ((2560, 0.5),):
         # Timed on the computation itself (generate() would serve a shipped or cached table).
         cpu = time.process_time()
         t, pts = timed(lambda n=n: best_candidate(n, 2, np.random.default_rng(0)), repeat=1)
         cpu = time.process_time() - cpu
-        d = cKDTree(pts, boxsize=1.0).query(pts, k=2)[0][:, 1].min()
         records.append({"case": f"best_candidate q=10 n={n}", "ours_s": t, "ours_cpu_s": cpu, "goal_s": goal,
-                        "rho": d / hexagonal_distance(n)})
+                        "rho": dmin_rho(pts)})
     for name in ("regular", "random", "jitter", "semijitter", "nrooks", "hammersley", "lp", "sobol"):
         n = 1000**2 if METHODS[name].n_rule == "power" else 10**6
         t, _ = timed(lambda name=name, n=n: generate(name, n))

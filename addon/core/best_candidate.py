@@ -1,14 +1,23 @@
 """Mitchell's best-candidate sampling: sample k+1 is the farthest of k*q uniform candidates.
 
-The argmax is exact (the same point a naive O(k*q*k) search picks from the same candidate
-stream): a grid keeps, per cell, an upper bound of the distance from any spot in the cell to
-its nearest sample; candidates are searched exactly in decreasing bound order only until the
-next bound cannot beat the best. Any prefix of a table is itself a best-candidate pattern
-(progressive), so one long table serves every shorter request with the same bits.
+Each step's argmax is exact: the winner is the candidate farthest from its nearest sample, the
+same one a naive search over the step's k*q candidates picks (first on ties). What is fast is
+which candidates are drawn at all. A fine grid keeps the distance from each cell centre to its
+nearest sample, so every spot in a cell has a known upper and lower bound of its nearest
+distance. A 256 x 256 grid of coarse cells marks those whose bound can reach T, a threshold just
+below the last winner's distance. Of the step's k*q i.i.d. uniform candidates, the number that
+falls in the marked cells is Binomial(k*q, marked area); only those are drawn, uniformly in the
+marked cells. If one of them reaches T, none of the unmarked ones (all closer than T to a
+sample) could have won. If none does, the rest are drawn uniformly in the unmarked cells and
+searched too. Either way the step picks the farthest of k*q i.i.d. uniform candidates: Mitchell's
+distribution exactly, without drawing the ~98 % that cannot win. Steps with fewer than
+STAGE1_FROM candidates draw them all, as Generator.random() pairs, so the first ~200 samples
+(q = 10) are bit-identical to the naive search on the same generator.
 
-Tables for the default seeds ship inside the extension (addon/data/best_candidate, written by
-write_shipped_tables(), checked against a fresh computation by the tests); other tables are
-made once and cached on disk.
+Any prefix of a table is itself a best-candidate pattern (progressive), so one long table
+serves every shorter request with the same bits. Tables for the default seeds ship inside the
+extension (addon/data/best_candidate, written by write_shipped_tables(), checked against a fresh
+computation by the tests); other tables are made once and cached on disk.
 """
 
 from __future__ import annotations
@@ -22,6 +31,8 @@ import numpy as np
 
 from .cache import cache_dir as shared_cache_dir
 
+STREAM = 2  # the version of the candidate stream: tables and cache keys name it
+
 
 def cache_dir() -> Path:
     return shared_cache_dir("best_candidate")
@@ -29,13 +40,13 @@ def cache_dir() -> Path:
 
 def _nearest_d2(cand: np.ndarray, pts: np.ndarray, toroidal: bool) -> np.ndarray:
     """Squared distance of each candidate to its nearest point; one formula for both searches."""
-    dx = cand[:, None, 0] - pts[None, :, 0]
-    dy = cand[:, None, 1 % cand.shape[1]] - pts[None, :, 1 % cand.shape[1]]
     if cand.shape[1] != 2:
         d = cand[:, None, :] - pts[None, :, :]
         if toroidal:
             d -= np.round(d)
         return (d * d).sum(axis=2).min(axis=1)
+    dx = cand[:, None, 0] - pts[None, :, 0]
+    dy = cand[:, None, 1] - pts[None, :, 1]
     if toroidal:
         dx -= np.round(dx)
         dy -= np.round(dy)
@@ -43,14 +54,14 @@ def _nearest_d2(cand: np.ndarray, pts: np.ndarray, toroidal: bool) -> np.ndarray
 
 
 def candidate_stream(rng: np.random.Generator, k: int, quality: int, dim: int) -> np.ndarray:
-    """The k*q candidates for sample k+1 (k >= 1); the naive reference reads the same stream."""
-    return rng.random((k * quality, dim))
+    """All k*q candidates of step k (the first sample: one), as the naive search draws them."""
+    return rng.random((max(1, k * quality), dim))
 
 
 def best_candidate_naive(n, dim, rng, quality=10, toroidal=True, density=None):
     """Reference O(k*q*k) search; also the path for a weighted (non-uniform) metric."""
     points = np.empty((n, dim))
-    points[0] = rng.random(dim)
+    points[0] = candidate_stream(rng, 0, quality, dim)[0]
     for k in range(1, n):
         cand = candidate_stream(rng, k, quality, dim)
         d2 = _nearest_d2(cand, points[:k], toroidal)
@@ -74,30 +85,134 @@ def best_candidate(n, dim, rng, quality=10, toroidal=True, density=None):
     return _best_candidate_2d(n, rng, quality, toroidal)
 
 
-CHUNK = 32  # candidates searched exactly at once, in decreasing bound order
-STAGE1_FROM = 4096  # candidates per step from which the coarse pre-filter pays off
-ALPHA = 0.85  # the pre-filter keeps cells whose bound reaches ALPHA x the last winner's d^2
-_TO_UNIT = 1.0 / 9007199254740992.0  # numpy's random(): (raw >> 11) * 2^-53
+STAGE1_FROM = 2048  # candidates per step from which only the marked cells' share is drawn
+ALPHA = 0.97  # T = ALPHA x the last winner's distance (winners shrink by < 3 % a step, measured)
+REFRESH_EVERY = 8  # steps between updates of T (and of the window reach)
+REL = 1e-6  # relative slack on stored (float32) distances: bounds stay bounds despite rounding
+FIRST = 64  # candidates of largest bound searched exactly first; then only those that can still win
+# The grids follow k, never n, so a run's first n points do not depend on how long it goes on
+# (the marks decide what is drawn): fine level 8 + (number of these k passed), capped at 12;
+# the marked grid two levels coarser, at least 256 x 256.
+EPOCHS = (256, 1024, 4096, 16384)
+_WORD = 2.0 ** -32
+_LOW32 = np.uint64(0xFFFFFFFF)
 
 
-def _unit(raw: np.ndarray) -> np.ndarray:
-    """The doubles Generator.random() makes of these raw 64-bit outputs (same bits)."""
-    return (raw >> np.uint64(11)).astype(np.float64) * _TO_UNIT
+def _fine_level(k: int) -> int:
+    return 8 + sum(k >= e for e in EPOCHS)
 
 
-def _best_candidate_2d(n, rng, quality, toroidal):
-    """Exact argmax per step (bit-identical to best_candidate_naive on the same stream).
+class _Field:
+    """Distances from fine-cell centres to the nearest sample (float32, squared), their maxima
+    per marked-grid cell, and the marks: the marked-grid cells whose bound reaches T."""
 
-    Per step the k*q candidates are drawn as raw 64-bit outputs (the same stream random()
-    reads). A bound grid (2^L x 2^L cells) keeps an upper bound of the nearest-sample distance
-    in each cell, and per x-column of cells its maximum. Stage 1: a candidate can only win if
-    its column's bound reaches T, a threshold below the last winners' distance; the column is
-    read from the top 16 bits of the candidate's raw x, one lookup per candidate. Stage 2: the
-    few survivors are searched in decreasing cell-bound order, exactly, only while a bound can
-    still beat the best. If no survivor reaches T, the step is redone on all candidates, so the
-    result never depends on T.
-    """
-    gp = max(1, int(math.sqrt(n / 2)))  # point grid: ~2 samples per cell at the end
+    def __init__(self, level: int, toroidal: bool):
+        self.level, self.toroidal = level, toroidal
+        self.gb = 1 << level
+        self.mark_bits = max(8, level - 2)
+        self.nc = 1 << self.mark_bits
+        self.f = self.gb >> self.mark_bits
+        self.half = (math.sqrt(0.5) / self.gb) * (1 + 1e-9) + 1e-15  # half a fine diagonal, rounded up
+        self.centres = (np.arange(self.gb) + 0.5) / self.gb
+        self.dc2 = np.full((self.gb, self.gb), np.inf, dtype=np.float32)
+        self.flat = self.dc2.ravel()
+        self.coarse2 = np.full((self.nc, self.nc), np.inf, dtype=np.float32)
+        self.hot = np.ones(self.nc * self.nc, dtype=bool)
+        self.marked = np.arange(self.nc * self.nc)
+
+    def squared_floor(self, distance: float) -> float:
+        """The least stored dc^2 whose bound sqrt(dc^2) (1 + REL) + h can reach `distance`."""
+        return (max(0.0, distance - self.half) / (1 + REL)) ** 2 * (1 - REL)
+
+    def reach(self) -> float:
+        """No stored distance is larger (bounds only shrink until the next call)."""
+        return min(2.0, math.sqrt(float(self.coarse2.max())) * (1 + REL))
+
+    def add(self, p: np.ndarray, reach: float) -> None:
+        """Lower dc in a window of whole marked-grid cells around p: only cells whose dc exceeds
+        |centre - p| change, and no dc exceeds reach. Then the window's maxima."""
+        f, nc = self.f, self.nc
+        reach = min(2.0, reach + 1.0 / self.gb)
+        blo = np.floor((p - reach) * nc).astype(int)
+        bhi = np.floor((p + reach) * nc).astype(int)
+        for si in _segments(int(blo[0]), int(bhi[0]), nc, self.toroidal):
+            fi = slice(si.start * f, si.stop * f)
+            dx = self.centres[fi] - p[0]
+            if self.toroidal:
+                dx -= np.round(dx)
+            dx = (dx * dx).astype(np.float32)
+            for sj in _segments(int(blo[1]), int(bhi[1]), nc, self.toroidal):
+                fj = slice(sj.start * f, sj.stop * f)
+                dy = self.centres[fj] - p[1]
+                if self.toroidal:
+                    dy -= np.round(dy)
+                dy = (dy * dy).astype(np.float32)
+                view = self.dc2[fi, fj]
+                np.minimum(view, np.add.outer(dx, dy), out=view)
+                self.coarse2[si, sj] = _block_max(view, f)
+
+    def rebuild(self, points: np.ndarray, reach: float) -> None:
+        """dc of every cell from all samples at once (a new, finer level): each sample lowers
+        the cells within reach of it, as add() would one by one (the same float32 values)."""
+        gb = self.gb
+        r = int(math.ceil(reach * gb)) + 1
+        off = np.arange(-r, r + 1)
+        for chunk in np.array_split(points, max(1, len(points) * len(off) ** 2 // 2_000_000)):
+            ci = np.floor(chunk * gb).astype(np.int64)
+            ix = ci[:, 0:1] + off[None, :]  # (points, window) cell columns and rows
+            iy = ci[:, 1:2] + off[None, :]
+            if self.toroidal:
+                dx = self.centres[ix % gb] - chunk[:, 0:1]  # the same centres add() uses
+                dy = self.centres[iy % gb] - chunk[:, 1:2]
+                dx -= np.round(dx)
+                dy -= np.round(dy)
+                ix, iy = ix % gb, iy % gb
+            else:
+                dx = self.centres[np.clip(ix, 0, gb - 1)] - chunk[:, 0:1]
+                dy = self.centres[np.clip(iy, 0, gb - 1)] - chunk[:, 1:2]
+            dx = (dx * dx).astype(np.float32)
+            dy = (dy * dy).astype(np.float32)
+            d2 = dx[:, :, None] + dy[:, None, :]
+            flat = ix[:, :, None] * gb + iy[:, None, :]
+            if not self.toroidal:  # cells off the square: push them to a distance no cell keeps
+                inside = ((ix >= 0) & (ix < gb))[:, :, None] & ((iy >= 0) & (iy < gb))[:, None, :]
+                flat = np.where(inside, flat, 0)
+                d2 = np.where(inside, d2, np.float32(np.inf))
+            np.minimum.at(self.flat, flat.ravel(), d2.ravel())
+        self.coarse2[...] = _block_max(self.dc2, self.f)
+
+    def refresh(self, threshold: float) -> None:
+        """New marks for T. Between refreshes bounds only shrink: an unmarked cell stays below T."""
+        np.greater_equal(self.coarse2.ravel(), self.squared_floor(threshold), out=self.hot)
+        self.marked = np.flatnonzero(self.hot)
+
+    def lookup(self, cand: np.ndarray) -> np.ndarray:
+        cell = (cand * self.gb).astype(np.int64)  # exact: gb is a power of two and 0 <= cand < 1
+        return self.flat.take((cell[:, 0] << self.level) | cell[:, 1])
+
+    def draw_in(self, gen: np.random.Generator, cells: np.ndarray, count: int) -> np.ndarray:
+        """`count` uniform points in the union of these marked-grid cells (keys x * nc + y): a
+        cell uniformly, then 32 - mark_bits more random bits per axis (a 32-bit word u per axis,
+        the coordinate (u + 1/2) / 2^32)."""
+        if count == 0:
+            return np.empty((0, 2))
+        pick = cells[gen.integers(0, len(cells), size=count)].astype(np.uint64)
+        raw = gen.bit_generator.random_raw(count)
+        bits, low = np.uint64(self.mark_bits), np.uint64(32 - self.mark_bits)
+        xw = ((pick >> bits) << low) | (raw >> np.uint64(32) >> bits)
+        yw = ((pick & np.uint64(self.nc - 1)) << low) | ((raw & _LOW32) >> bits)
+        out = np.empty((count, 2))
+        out[:, 0] = (xw.astype(np.float64) + 0.5) * _WORD
+        out[:, 1] = (yw.astype(np.float64) + 0.5) * _WORD
+        return out
+
+
+def _best_candidate_2d(n, rng, quality, toroidal, check=None):
+    """The fast exact search (module docstring). For the audit, `check` = (generator, fn): each
+    step that only counted some candidates draws them from that second generator (the returned
+    points do not change), and every step calls fn(k, candidates, winner, points[:k]) with all
+    its k*q candidates, so a slow reference can confirm the argmax and the distribution."""
+    gp = max(1, int(math.sqrt(n / 2)))  # point grid (exact searches only: n may shape it)
     cap = 8
     pad = 2  # a border of empty cells: plane neighbourhoods need no bounds checks
     stride = gp + 2 * pad
@@ -105,22 +220,11 @@ def _best_candidate_2d(n, rng, quality, toroidal):
     slot_y = np.full((stride * stride, cap), np.nan)
     fill = np.zeros((gp, gp), dtype=np.int64)
     ring_offsets = {r: np.array([(a, b) for a in range(-r, r + 1) for b in range(-r, r + 1)]) for r in (1, 2)}
-    level = min(16, max(4, math.ceil(math.log2(12 * gp))))
-    gb = 1 << level  # bound grid, much finer than the spacing so the bounds are tight
-    bcell = 1.0 / gb
-    half_diag = bcell * math.sqrt(0.5)
-    centres = (np.arange(gb) + 0.5) * bcell
-    bound2 = np.full((gb, gb), np.inf)  # squared upper bound of nearest-sample distance per cell
-    flat_bound = bound2.ravel()  # a view
-    coarse_level = min(level, 8)
-    nc = 1 << coarse_level  # coarse grid: the key is the top coarse_level bits of raw x and y
-    f = gb // nc
-    coarse = np.full((nc, nc), np.inf)  # max of bound2 over each f x f block
-    reach_box = [1.0]  # sqrt of the largest bound at the last refresh (the whole square at first)
     points = np.empty((n, 2))
     overflow = []  # indices of points whose cell was full (searched by brute force)
+    field = _Field(_fine_level(0), toroidal)
 
-    def add(k, p):
+    def add(k, p, reach):
         points[k] = p
         i, j = min(int(p[0] * gp), gp - 1), min(int(p[1] * gp), gp - 1)
         if fill[i, j] < cap:
@@ -129,52 +233,16 @@ def _best_candidate_2d(n, rng, quality, toroidal):
             fill[i, j] += 1
         else:
             overflow.append(k)
-        reach = reach_box[0]  # stale between refreshes: only larger, so the window is still wide enough
-        lo = np.floor((p - reach) * gb).astype(int)
-        hi = np.floor((p + reach) * gb).astype(int) + 1
-        for si in _segments(int(lo[0]), int(hi[0]), gb, toroidal):
-            dx = centres[si] - p[0]
-            if toroidal:
-                dx -= np.round(dx)
-            dx *= dx
-            for sj in _segments(int(lo[1]), int(hi[1]), gb, toroidal):
-                dy = centres[sj] - p[1]
-                if toroidal:
-                    dy -= np.round(dy)
-                dy *= dy
-                ub = np.sqrt(dx[:, None] + dy[None, :])
-                ub += half_diag
-                ub *= 1.0 + 1e-12
-                ub += 1e-300  # a true upper bound despite rounding
-                ub *= ub
-                view = bound2[si, sj]
-                np.minimum(view, ub, out=view)
-
-    def hot_cells(threshold: float) -> np.ndarray:
-        """256 x 256 flags (x major) by the top byte of x and y: can a candidate there reach threshold?"""
-        flags = coarse >= threshold
-        if nc < 256:
-            flags = np.repeat(np.repeat(flags, 256 // nc, axis=0), 256 // nc, axis=1)
-        return flags.ravel()
-
-    def refresh_coarse() -> None:
-        """Coarse maxima of the bound grid (used for the stage-1 mask and the update reach)."""
-        cols = bound2[:, 0::f].copy()  # strided maxima: numpy's reduce over a short axis is slow
-        for b in range(1, f):
-            np.maximum(cols, bound2[:, b::f], out=cols)
-        coarse[...] = cols[0::f]
-        for a in range(1, f):
-            np.maximum(coarse, cols[a::f], out=coarse)
-        reach_box[0] = min(1.0, math.sqrt(coarse.max()))
+        field.add(p, reach)
 
     def exact_d2(cand: np.ndarray, k: int, bound: float) -> np.ndarray:
-        """Exact nearest d^2 of candidates whose nearest sample lies within sqrt(bound)."""
+        """Exact nearest d^2 of candidates whose nearest sample lies within `bound` (a distance)."""
         if k * len(cand) <= 20_000:  # a brute-force pass is cheaper than the grid gather here
             return _nearest_d2(cand, points[:k], toroidal)
-        rings = 1 if bound * gp * gp <= 1.0 else 2 if bound * gp * gp <= 4.0 else 0
+        rings = 1 if bound * gp < 1.0 else 2 if bound * gp < 2.0 else 0
         if rings == 0 or (toroidal and gp < 2 * rings + 1):
             return _nearest_d2(cand, points[:k], toroidal)
-        # The nearest sample is within sqrt(bound) <= rings cells: the (2 rings + 1)^2 block holds it.
+        # The nearest sample is within bound < rings cells: the (2 rings + 1)^2 block holds it.
         off = ring_offsets[rings]
         ci = (cand[:, 0] * gp).astype(np.int64)
         cj = (cand[:, 1] * gp).astype(np.int64)
@@ -199,78 +267,77 @@ def _best_candidate_2d(n, rng, quality, toroidal):
             d2 = np.fmin(d2, _nearest_d2(cand, points[overflow], toroidal))
         return d2
 
-    def search(pairs: np.ndarray, k: int):
-        """(index, d2) of the exact argmax of the nearest distance among the candidates given as
-        raw (M, 2) uint64 outputs (first on ties).
+    def search(cand: np.ndarray, k: int) -> tuple[int, float]:
+        """(index, d^2) of the exact argmax of the nearest distance (the first on ties).
 
-        The CHUNK candidates of largest bound are searched exactly first; then only those whose
-        bound still reaches the best d^2 found (bounds are upper bounds, so nobody else can win).
-        """
-        cell = pairs[:, 0] >> drop  # floor(x * gb): the top `level` bits of the raw output
-        cell <<= np.uint64(level)
-        cell |= pairs[:, 1] >> drop
-        cb = flat_bound.take(cell.view(np.int64))
-        if len(cb) > CHUNK:
-            first = np.argpartition(cb, len(cb) - CHUNK)[len(cb) - CHUNK:]
+        Bounds per candidate: dc -+ h. Only candidates whose upper bound reaches the largest
+        lower bound can win; of those the FIRST of largest bound are searched exactly, then
+        the rest whose upper bound still reaches the best distance found."""
+        d2c = field.lookup(cand)
+        top = math.sqrt(float(d2c.max()))
+        bound = top * (1 + REL) + field.half
+        lower = top * (1 - REL) - field.half  # the winner is at least this far from its nearest sample
+        pool = np.flatnonzero(d2c >= field.squared_floor(lower)) if lower > field.half else np.arange(len(cand))
+        if len(pool) > FIRST:
+            first = pool[np.argpartition(d2c[pool], len(pool) - FIRST)[len(pool) - FIRST:]]
+            d2 = exact_d2(cand[first], k, bound)
+            rest = pool[d2c[pool] >= field.squared_floor(math.sqrt(float(d2.max())))]
+            rest = np.setdiff1d(rest, first, assume_unique=True)
+            if rest.size:
+                first = np.concatenate([first, rest])
+                d2 = np.concatenate([d2, exact_d2(cand[rest], k, bound)])
+            pool = first
         else:
-            first = np.arange(len(cb))
-        d2 = exact_d2(_unit(pairs[first]), k, cb[first].max())
-        best = d2.max()
-        winner = int(first[d2 == best].min())
-        pool = np.flatnonzero(cb >= best)
-        if pool.size > len(first):
-            done = np.zeros(len(cb), dtype=bool)
-            done[first] = True
-            pool = pool[~done[pool]]
-            pool = pool[np.argsort(-cb[pool], kind="stable")]
-            while pool.size:
-                chunk, pool = pool[:CHUNK], pool[CHUNK:]
-                d2 = exact_d2(_unit(pairs[chunk]), k, cb[chunk[0]])
-                top = d2.max()
-                if top >= best:
-                    first_top = int(chunk[d2 == top].min())
-                    winner = first_top if top > best else min(winner, first_top)  # argmax tie rule
-                    best = top
-                if pool.size:
-                    pool = pool[cb[pool] >= best]
-        return winner, best
+            d2 = exact_d2(cand[pool], k, bound)
+        best = float(d2.max())
+        return int(pool[d2 == best].min()), best
 
-    bitgen = rng.bit_generator
-    drop = np.uint64(64 - level)
-    add(0, rng.random(2))
-    hot, threshold, refresh, alpha = None, np.inf, 0, ALPHA
-    key = np.empty(0, dtype=np.uint16)
+    add(0, candidate_stream(rng, 0, quality, 2)[0], 2.0)
+    reach = field.reach()
+    due, alpha, best_d, threshold = 1, ALPHA, math.inf, -math.inf
     for k in range(1, n):
+        level = _fine_level(k)
+        if level != field.level:  # a finer grid from here on (k alone decides when)
+            field = _Field(level, toroidal)
+            field.rebuild(points[:k], reach)
+            field.refresh(threshold)
         m = k * quality
-        raw = bitgen.random_raw(2 * m)  # the stream of candidate_stream(rng, k, quality, 2)
-        pairs = raw.reshape(m, 2)
-        if hot is not None and m >= STAGE1_FROM:
-            # Coarse cell key: top byte of x (high byte) and of y (low byte), byte copies only.
-            if key.size < m:
-                key = np.empty(2 * m, dtype=np.uint16)
-            bytes_in, bytes_out = raw.view(np.uint8), key[:m].view(np.uint8)
-            bytes_out[0::2] = bytes_in[15::16]  # little-endian: byte 7 of each uint64 is its top byte
-            bytes_out[1::2] = bytes_in[7::16]
-            keep = np.flatnonzero(hot.take(key[:m]))
-            if keep.size:
-                local, best = search(pairs[keep], k)
-                if best >= threshold:  # every candidate left out has a bound < threshold <= best
-                    add(k, _unit(pairs[keep[local]]))
-                    if k >= refresh:
-                        refresh_coarse()
-                        threshold = alpha * best
-                        hot, refresh = hot_cells(threshold), k + max(4, k // 32)
-                    continue
-            alpha *= 0.9  # the threshold was too high for this step: lower it from now on
-        winner, best = search(pairs, k)
-        add(k, _unit(pairs[winner]))
-        if k >= refresh:
-            refresh_coarse()
-            if m * 2 >= STAGE1_FROM:
-                threshold = alpha * best
-                hot = hot_cells(threshold)
-            refresh = k + max(4, k // 32)
+        if m < STAGE1_FROM or best_d == math.inf:
+            cand = every = candidate_stream(rng, k, quality, 2)
+            j, d2 = search(cand, k)
+        else:
+            marked = field.marked
+            share = len(marked) / field.hot.size
+            h = int(rng.binomial(m, share)) if share < 1.0 else m
+            cand = every = field.draw_in(rng, marked, h)
+            limit = (threshold * (1 + REL)) ** 2
+            j, d2 = search(cand, k) if h else (-1, -math.inf)
+            if d2 < limit:  # an unmarked candidate might win: draw and search the rest too
+                cand = every = np.concatenate([cand, field.draw_in(rng, np.flatnonzero(~field.hot), m - h)])
+                j, d2 = search(cand, k)
+                alpha *= 0.99  # T was too high for this step: lower it from now on
+            elif check is not None:  # the candidates only counted, from the audit's own generator
+                every = np.concatenate([cand, field.draw_in(check[0], np.flatnonzero(~field.hot), m - h)])
+        if check is not None:
+            check[1](k, every, j, points[:k])
+        best_d = math.sqrt(d2)
+        add(k, cand[j], reach)
+        if k >= due:
+            reach = field.reach()
+            threshold = alpha * best_d
+            field.refresh(threshold)
+            due = k + REFRESH_EVERY
     return points
+
+
+def _block_max(a: np.ndarray, f: int) -> np.ndarray:
+    """Maxima over f x f blocks (f a power of two) by pairwise halving: far faster in numpy than
+    a reduce over short axes."""
+    while f > 1:
+        a = np.maximum(a[0::2], a[1::2])
+        a = np.maximum(a[:, 0::2], a[:, 1::2])
+        f //= 2
+    return a
 
 
 def _segments(lo: int, hi: int, size: int, toroidal: bool) -> list[slice]:
@@ -292,7 +359,7 @@ SHIPPED = [(seed, torus, 4096) for seed in range(4) for torus in (True, False)] 
 
 
 def shipped_name(seed: int, toroidal: bool, n: int, quality: int = 10) -> str:
-    return f"q{quality}-{'torus' if toroidal else 'plane'}-seed{seed}-n{n}.npy"
+    return f"q{quality}-{'torus' if toroidal else 'plane'}-seed{seed}-n{n}-stream{STREAM}.npy"
 
 
 def shipped_table(n, dim, seed, quality=10, toroidal=True) -> np.ndarray | None:
@@ -324,7 +391,7 @@ def cached_table(n, dim, seed, quality=10, toroidal=True) -> np.ndarray:
     Any prefix of a longer table is the shorter run with the same seed, so a cached longer
     table serves every smaller n.
     """
-    key = hashlib.sha1(f"{dim}-{seed}-{quality}-{toroidal}".encode()).hexdigest()[:16]
+    key = hashlib.sha1(f"{dim}-{seed}-{quality}-{toroidal}-stream{STREAM}".encode()).hexdigest()[:16]
     folder = cache_dir()
     for path in sorted(folder.glob(f"{key}-*.npy")):
         if path.name.endswith(".tmp.npy"):
