@@ -411,3 +411,29 @@ def test_study_rerun_recomputes_points_of_an_edited_scene(tmp_path):
     edit_colour(scene)
     edited = subprocess.run(args, check=True, capture_output=True, text=True, env=env)
     assert "0 already done, 2 to run" in edited.stderr
+
+
+def test_points_made_with_another_stream_of_a_method_are_never_reused(tmp_path):
+    """Best candidate's candidate stream changed (stream 2): study points and run identities carry
+    the stream; points recorded without it (stream 1) or with another are run again."""
+    from addon.core.registry import METHODS
+    from addon.core.render_job import RenderSpec, run_identity
+    from addon.core.twins import TwinEvaluator
+
+    assert METHODS["best_candidate"].stream == 2 and METHODS["jitter"].stream == 1
+    spec = RenderSpec(scene="checkerboard", method="best_candidate", spp=4, seed=0, width=8, height=6)
+    assert run_identity(spec, TwinEvaluator.__new__(TwinEvaluator))["stream"] == 2
+    out = tmp_path / "study"
+    args = [sys.executable, str(ROOT / "scripts" / "study.py"), "--scenes", "checkerboard",
+            "--methods", "best_candidate,jitter", "--spp", "4", "--seeds", "1", "--resolution", "16x12",
+            "--out", str(out)]
+    env = env_with(tmp_path)
+    subprocess.run(args, check=True, capture_output=True, env=env)
+    store = out / "points.jsonl"
+    records = [json.loads(line) for line in store.read_text().splitlines()]
+    assert {r["method"]: r["stream"] for r in records} == {"best_candidate": 2, "jitter": 1}
+    for r in records:
+        r.pop("stream")  # as a point of an older version recorded it
+    store.write_text("".join(json.dumps(r) + "\n" for r in records))
+    again = subprocess.run(args, check=True, capture_output=True, text=True, env=env)
+    assert "1 already done, 1 to run" in again.stderr  # jitter's stream is still 1: reused

@@ -199,11 +199,13 @@ def render_into(args, out: Path, res) -> int:
         args.frame = frame
         (out / "run.json").unlink(missing_ok=True)
         with make_evaluator(args, scene, spec) as evaluator:
+            from addon.core.registry import stream_of
             from addon.core.render_job import evaluator_identity
             from addon.core.scene_spec import content_hash
 
             identity = {"spec": dict(asdict(rspec), method=args.method, width=width, height=height, frame=frame),
-                        "scene": args.scene, "scene_hash": content_hash(args.scene), **evaluator_identity(evaluator)}
+                        "scene": args.scene, "scene_hash": content_hash(args.scene),
+                        "stream": stream_of(args.method), **evaluator_identity(evaluator)}
             result = refinement(args, rspec, evaluator, width, height, out)
         record = {"method": args.method, "scene": args.scene, "stats": result["stats"],
                   "seconds": time.perf_counter() - t0}

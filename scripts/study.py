@@ -126,7 +126,7 @@ def check_args(args):
 
 
 def run_study(args, out, scenes, methods, spps, resolution) -> int:
-    from addon.core.study import load_points, plan, write_outputs
+    from addon.core.study import load_points, plan, point_stream, write_outputs
     from addon.core.study_plots import write_plots
 
     points = plan(scenes, methods, spps, args.seeds, args.evaluator, args.mode, resolution)
@@ -134,8 +134,10 @@ def run_study(args, out, scenes, methods, spps, resolution) -> int:
     from addon.core.scene_spec import content_hash
 
     hashes = {s: content_hash(s) for s in scenes}
-    # A finished point is reused only if its scene file is unchanged (older points without a hash are redone).
-    finished = {r["key"]: r for r in load_points(store) if r.get("scene_hash") == hashes.get(r.get("scene"))}
+    # A finished point is reused only if its scene file and its method's stream are unchanged (older
+    # points without a hash are redone; points from before streams were recorded count as stream 1).
+    finished = {r["key"]: r for r in load_points(store) if r.get("scene_hash") == hashes.get(r.get("scene"))
+                and r.get("stream", 1 if point_stream(r["method"]) else None) == point_stream(r["method"])}
     todo = [p for p in points if p.key not in finished]
     total = len(points)
     print(f"==> study: {total} points, {total - len(todo)} "

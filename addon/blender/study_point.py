@@ -10,7 +10,7 @@ import numpy as np
 
 from ..core.comparison import mode_for
 from ..core.metrics import error_summary
-from ..core.study import NATIVE, StudyPoint, alias_energy, parse_row, spectrum_fields
+from ..core.study import NATIVE, StudyPoint, alias_energy, parse_row, point_stream, spectrum_fields
 
 _REFERENCES: dict = {}  # per process: (identity key) -> image; the disk cache is reference_for's
 
@@ -87,7 +87,8 @@ def run_point(point: StudyPoint) -> dict:
     from ..core.scene_spec import content_hash
 
     # What made the point besides its key: a rerun recomputes points whose scene file has changed.
-    record.update(scene_hash=content_hash(spec.source or point.scene), **evaluator_identity(evaluator))
+    record.update(scene_hash=content_hash(spec.source or point.scene), stream=point_stream(point.method),
+                  **evaluator_identity(evaluator))
     return record
 
 

@@ -92,6 +92,8 @@ class Method:
     hashed_in_camera: bool = False
     in_default_study: bool = True  # part of the study's default method list
     max_n: int = MAX_POINTS  # largest n whose time and memory stay bounded (best candidate grows faster than n)
+    stream: int = 1  # the version of its points: raised when the same seed and parameters give other bits,
+    # so results, study points and checkpoints made with other bits are never reused
 
     def to_json(self) -> dict:
         return {
@@ -144,7 +146,7 @@ METHODS: dict[str, Method] = {m.name: m for m in [
                    Param("toroidal", bool, True, description="distances wrap around the unit square"),
                    Param("density", np.ndarray, None, description="weight map (rows top-down): denser where "
                          "larger, a non-uniform metric", optional=True)),
-           progressive=True, family="blue-noise", cached=_bc.cached_or_none, max_n=1 << 20),
+           progressive=True, family="blue-noise", cached=_bc.cached_or_none, max_n=1 << 20, stream=_bc.STREAM),
     Method("sobol", "Sobol (scrambled)", "scipy's scrambled Sobol' (LMS + digital shift), Cycles' baseline",
            _p.sobol, progressive=True, max_dim=10, family="low-discrepancy"),
     Method("sobol_owen", "Sobol (Owen, Burley)",
@@ -161,6 +163,12 @@ METHODS: dict[str, Method] = {m.name: m for m in [
            _pmj.pmj02, progressive=True, max_dim=2, family="low-discrepancy", cached=_pmj.cached_or_none,
            many=_pmj.pmj02_many),
 ]}
+
+
+def stream_of(name: str) -> int | None:
+    """The stream version of a registered method (None for what the registry does not make)."""
+    m = METHODS.get(name)
+    return m.stream if m is not None else None
 
 
 def method(name: str) -> Method:

@@ -128,8 +128,10 @@ def run_identity(spec: RenderSpec, evaluator) -> dict:
     frame, time samples), the scene's content hash, the evaluator and the Blender version."""
     from .scene_spec import content_hash
 
+    from .registry import stream_of
+
     return {"format": CHECKPOINT_FORMAT, "spec": asdict(spec), "scene_hash": content_hash(spec.scene),
-            **evaluator_identity(evaluator)}
+            "stream": stream_of(spec.method), **evaluator_identity(evaluator)}
 
 
 def _flat(identity: dict) -> dict:

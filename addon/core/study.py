@@ -41,6 +41,13 @@ def default_methods() -> list[str]:
     return [name for name, m in METHODS.items() if m.in_default_study]
 
 
+def point_stream(name: str) -> int | None:
+    """The stream version of a study row's method (None for Cycles' own sampler)."""
+    from .registry import stream_of
+
+    return stream_of(parse_row(name)[0])
+
+
 def parse_row(name: str, evaluator: str | None = None) -> tuple[str, str | None, str | None]:
     """A study row: "method", "method@mode" (this row in that decorrelation mode, e.g. sobol_owen@zsobol),
     "cycles_native" or "cycles_native:PATTERN" (Cycles' own sampler with scene.cycles.sampling_pattern =
