@@ -126,9 +126,8 @@ def evaluator_identity(evaluator) -> dict:
 def run_identity(spec: RenderSpec, evaluator) -> dict:
     """What made a run: its spec (method, parameters, spp, mode, filter and radius, seed, resolution,
     frame, time samples), the scene's content hash, the evaluator and the Blender version."""
-    from .scene_spec import content_hash
-
     from .registry import stream_of
+    from .scene_spec import content_hash
 
     return {"format": CHECKPOINT_FORMAT, "spec": asdict(spec), "scene_hash": content_hash(spec.scene),
             "stream": stream_of(spec.method), **evaluator_identity(evaluator)}
