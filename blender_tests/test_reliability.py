@@ -418,11 +418,14 @@ def test_points_made_with_another_stream_of_a_method_are_never_reused(tmp_path):
     the stream; points recorded without it (stream 1) or with another are run again."""
     from addon.core.registry import METHODS
     from addon.core.render_job import RenderSpec, run_identity
+    from addon.core.scene_spec import load_scene
     from addon.core.twins import TwinEvaluator
 
     assert METHODS["best_candidate"].stream == 2 and METHODS["jitter"].stream == 1
-    spec = RenderSpec(scene="checkerboard", method="best_candidate", spp=4, seed=0, width=8, height=6)
-    assert run_identity(spec, TwinEvaluator.__new__(TwinEvaluator))["stream"] == 2
+    twin = TwinEvaluator(load_scene("checkerboard"))
+    for method, stream in (("best_candidate", 2), ("jitter", 1)):
+        spec = RenderSpec(scene="checkerboard", method=method, spp=4, seed=0, width=8, height=6)
+        assert run_identity(spec, twin)["stream"] == stream
     out = tmp_path / "study"
     args = [sys.executable, str(ROOT / "scripts" / "study.py"), "--scenes", "checkerboard",
             "--methods", "best_candidate,jitter", "--spp", "4", "--seeds", "1", "--resolution", "16x12",

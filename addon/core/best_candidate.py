@@ -120,6 +120,13 @@ class _Field:
         self.hot = np.ones(self.nc * self.nc, dtype=bool)
         self.marked = np.arange(self.nc * self.nc)
 
+    def axis_d2(self, centres: np.ndarray, coordinate) -> np.ndarray:
+        """Squared offsets along one axis from a sample's coordinate (wrapped on the torus), float32."""
+        d = centres - coordinate
+        if self.toroidal:
+            d -= np.round(d)
+        return (d * d).astype(np.float32)
+
     def squared_floor(self, distance: float) -> float:
         """The least stored dc^2 whose bound sqrt(dc^2) (1 + REL) + h can reach `distance`."""
         return (max(0.0, distance - self.half) / (1 + REL)) ** 2 * (1 - REL)
@@ -137,16 +144,10 @@ class _Field:
         bhi = np.floor((p + reach) * nc).astype(int)
         for si in _segments(int(blo[0]), int(bhi[0]), nc, self.toroidal):
             fi = slice(si.start * f, si.stop * f)
-            dx = self.centres[fi] - p[0]
-            if self.toroidal:
-                dx -= np.round(dx)
-            dx = (dx * dx).astype(np.float32)
+            dx = self.axis_d2(self.centres[fi], p[0])
             for sj in _segments(int(blo[1]), int(bhi[1]), nc, self.toroidal):
                 fj = slice(sj.start * f, sj.stop * f)
-                dy = self.centres[fj] - p[1]
-                if self.toroidal:
-                    dy -= np.round(dy)
-                dy = (dy * dy).astype(np.float32)
+                dy = self.axis_d2(self.centres[fj], p[1])
                 view = self.dc2[fi, fj]
                 np.minimum(view, np.add.outer(dx, dy), out=view)
                 self.coarse2[si, sj] = _block_max(view, f)
@@ -162,16 +163,10 @@ class _Field:
             ix = ci[:, 0:1] + off[None, :]  # (points, window) cell columns and rows
             iy = ci[:, 1:2] + off[None, :]
             if self.toroidal:
-                dx = self.centres[ix % gb] - chunk[:, 0:1]  # the same centres add() uses
-                dy = self.centres[iy % gb] - chunk[:, 1:2]
-                dx -= np.round(dx)
-                dy -= np.round(dy)
                 ix, iy = ix % gb, iy % gb
-            else:
-                dx = self.centres[np.clip(ix, 0, gb - 1)] - chunk[:, 0:1]
-                dy = self.centres[np.clip(iy, 0, gb - 1)] - chunk[:, 1:2]
-            dx = (dx * dx).astype(np.float32)
-            dy = (dy * dy).astype(np.float32)
+            # The same centres and float32 squares as add() (cells off the plane's square masked below).
+            dx = self.axis_d2(self.centres[np.clip(ix, 0, gb - 1)], chunk[:, 0:1])
+            dy = self.axis_d2(self.centres[np.clip(iy, 0, gb - 1)], chunk[:, 1:2])
             d2 = dx[:, :, None] + dy[:, None, :]
             flat = ix[:, :, None] * gb + iy[:, None, :]
             if not self.toroidal:  # cells off the square: push them to a distance no cell keeps
