@@ -5,8 +5,15 @@
       --spp 1,4,16,64 --seeds 2 --workers 2 --out out/small              # a LocalCluster of 2 processes
   ./scripts/lab study ... --scheduler tcp://host:8786      # an existing Dask cluster
 
+Seeds: without --seeds the study is adaptive: every cell (scene, row, spp) starts with 4 seeds, and seeds are
+added where the 95 % interval of its expected RMSE is wider than --precision (10 %) of it, up to --max-seeds (32);
+summary.md says where the cap was hit. --seeds N fixes N. Each seed is a new draw of the pattern and of its
+per-pixel decorrelation; a deterministic pattern in shared mode (regular) gets one seed: every seed would give the
+same bits. The first 2 seeds of a cell are timed; the others measure error only.
+
 DIR/points.jsonl grows as points finish; rerunning skips finished points (resume).
-Outputs: points.csv, points.json, slopes.json, summary.md, plot_<scene>.png.
+Outputs: points.csv, points.json, errors.json (expected RMSE and its interval per cell), slopes.json,
+summary.md, plot_<scene>.png.
 """
 
 from __future__ import annotations
@@ -18,6 +25,7 @@ from dataclasses import replace
 
 import _cli
 
+from addon.core.study.statistics import MAX_SEEDS, MIN_SEEDS, PRECISION
 from addon.core.study.sweep import default_methods
 
 DEFAULT_SCENES = "checkerboard,edge,zone_plate"
@@ -89,8 +97,18 @@ def main(args) -> int:
         return run_study(args, out, scenes, methods, spps, resolution)
 
 
-MAX_SEEDS = 100
+MAX_SEED_COUNT = 100
 MAX_POINTS = 100_000
+
+
+def parse_fit_spp(text: str | None) -> tuple[int, int] | None:
+    """--fit-spp LOW:HIGH: the spp range the slopes are fitted over (default: every spp of the study)."""
+    if text is None:
+        return None
+    low, colon, high = text.partition(":")
+    if not colon or not low.strip().isdigit() or not high.strip().isdigit() or not 1 <= int(low) < int(high):
+        raise _cli.UsageError(f"--fit-spp: expects LOW:HIGH with 1 <= LOW < HIGH, e.g. 4:256, got {text!r}")
+    return int(low), int(high)
 
 
 def max_workers() -> int:
@@ -100,6 +118,7 @@ def max_workers() -> int:
 def check_args(args):
     """Every argument checked before any work: one line naming the bad one."""
     from addon.core.render.render_job import MAX_SPP, RenderSpec
+    from addon.core.runs.request import row_mode
     from addon.core.samplers.decorrelation import check_mode
     from addon.core.samplers.registry import check_n, method
     from addon.core.scenes.scene_spec import load_scene
@@ -119,52 +138,82 @@ def check_args(args):
             except ValueError as exc:
                 raise _cli.UsageError(f"--spp: {spp} is not allowed for {m} ({exc}); drop that value or that "
                                       "method") from None
-    _cli.check_int(args.seeds, "--seeds", 1, MAX_SEEDS)
+    if args.seeds is not None:
+        _cli.check_int(args.seeds, "--seeds", 1, MAX_SEED_COUNT)
+    _cli.check_int(args.max_seeds, "--max-seeds", MIN_SEEDS, MAX_SEED_COUNT)
+    _cli.check_float(args.precision, "--precision", 0.0, 1.0, open_low=True)
+    args.fit_range = parse_fit_spp(args.fit_spp)
     _cli.check_int(args.workers, "--workers", 0, max_workers())
     _cli.check_float(args.target, "--target", 0.0, 1e6, open_low=True)
-    check_mode(args.mode)
+    if args.mode is not None:
+        check_mode(args.mode)
     for s in scenes:
         spec = load_scene(s)
         w, h = resolution or spec.resolution
         for m in ours:
-            RenderSpec(scene=s, method=rows[m][0], spp=max(spps), mode=rows[m][1] or args.mode, width=w,
+            RenderSpec(scene=s, method=rows[m][0], spp=max(spps), mode=row_mode(m, args.mode), width=w,
                        height=h).validate()
-    count = len(scenes) * (len(methods) + (args.evaluator == "cycles")) * len(spps) * args.seeds
+    seeds = args.seeds if args.seeds is not None else args.max_seeds
+    count = len(scenes) * (len(methods) + 2 * (args.evaluator == "cycles")) * len(spps) * seeds
+    if args.seeds is None:
+        count = min(count, MAX_POINTS)  # adaptive: the cap is an upper bound, not what it runs
     if count > MAX_POINTS:
         raise _cli.UsageError(f"study: {count} points asked; the limit is {MAX_POINTS}")
     return scenes, methods, spps, resolution
 
 
 def run_study(args, out, scenes, methods, spps, resolution) -> int:
+    from addon.core.scenes.scene_spec import content_hash, load_scene
     from addon.core.study.study_plots import write_plots
-    from addon.core.study.sweep import load_points, plan, point_stream, write_outputs
+    from addon.core.study.sweep import SMOOTH_KINDS, load_points, next_seeds, plan, point_stream, write_outputs
 
-    points = plan(scenes, methods, spps, args.seeds, args.evaluator, args.mode, resolution)
     store = out / "points.jsonl"
-    from addon.core.scenes.scene_spec import content_hash
-
     hashes = {s: content_hash(s) for s in scenes}
-    planned = {p.key: p for p in points}
-    # A finished point of the plan is reused only if its scene file and its method's stream are unchanged (older
-    # points without a hash are redone; points from before streams were recorded count as stream 1).
-    finished = {r.key: r for r in load_points(store) if r.key in planned
-                and (r.scene_hash, r.stream) == (hashes[planned[r.key].scene], point_stream(r.method))}
-    todo = [p for p in points if p.key not in finished]
-    total = len(points)
-    print(f"==> study: {total} points, {total - len(todo)} "
-          f"already done, {len(todo)} to run", file=sys.stderr)
+    stored = load_points(store)
+    finished: dict = {}
 
-    try:
-        with open(store, "a") as sink_file:
-            run_points(args, todo, finished, sink_file, total)
-    except KeyboardInterrupt:
-        raise KeyboardInterrupt(f"{len(finished)} finished points are kept in {store}; rerun to continue") from None
+    def run_round(points, label: str) -> None:
+        planned = {p.key: p for p in points}
+        # A finished point of the plan is reused only if its scene file and its method's stream are unchanged
+        # (older points without a hash are redone; points from before streams were recorded count as stream 1).
+        for r in stored:
+            if r.key in planned and r.key not in finished and \
+                    (r.scene_hash, r.stream) == (hashes[planned[r.key].scene], point_stream(r.method)):
+                finished[r.key] = r
+        todo = [p for p in points if p.key not in finished]
+        total = len(points)
+        print(f"==> study{label}: {total} points, {total - len(todo)} already done, {len(todo)} to run",
+              file=sys.stderr)
+        try:
+            with open(store, "a") as sink_file:
+                run_points(args, todo, finished, sink_file, total)
+        except KeyboardInterrupt:
+            raise KeyboardInterrupt(f"{len(finished)} finished points are kept in {store}; rerun to continue") from None
+
+    fixed = args.seeds
+    points = plan(scenes, methods, spps, fixed if fixed is not None else min(MIN_SEEDS, args.max_seeds),
+                  args.evaluator, args.mode, resolution)
+    run_round(points, "")
+    rounds = 0
+    while fixed is None:
+        want = next_seeds([finished[p.key] for p in points], args.precision, args.max_seeds)
+        if not want:
+            break
+        rounds += 1
+        more = plan(scenes, methods, spps, want, args.evaluator, args.mode, resolution)
+        new = [p for p in more if p.key not in {q.key for q in points}]
+        points += new
+        print(f"==> {len(want)} cells wider than {args.precision:.0%}: {len(new)} more seeds", file=sys.stderr)
+        run_round(new, f" round {rounds + 1}")
     records = [finished[p.key] for p in points]
     # Outputs name a scene file by its stem (plot_<scene>.png, tables), as they name built-in scenes.
-    records = [replace(r, scene=os.path.splitext(os.path.basename(r.scene))[0]) if r.scene.endswith(".toml") else r
-               for r in records]
-    summary = write_outputs(records, out, args.target)
-    write_plots(records, out)
+    smooth = {s: load_scene(s).kind in SMOOTH_KINDS for s in scenes}  # published rates: smooth or with edges
+    stem = {s: os.path.splitext(os.path.basename(s))[0] if s.endswith(".toml") else s for s in scenes}
+    records = [replace(r, scene=stem[r.scene]) for r in records]
+    smooth = {stem[s]: v for s, v in smooth.items()}
+    summary = write_outputs(records, out, args.target, precision=args.precision, max_seeds=args.max_seeds,
+                            fixed_seeds=fixed, fit_spp=args.fit_range, smooth=smooth)
+    write_plots(records, out, summary)
     print(json.dumps({"points": len(records), **summary.as_json()}, indent=1))
     return 0
 
@@ -174,9 +223,16 @@ if __name__ == "__main__":
     p.add_argument("--scenes", default=DEFAULT_SCENES)
     p.add_argument("--methods", default=DEFAULT_METHODS)
     p.add_argument("--spp", default=DEFAULT_SPP)
-    p.add_argument("--seeds", type=int, default=3)
+    p.add_argument("--seeds", type=int, default=None,
+                   help=f"seeds per cell (default: adaptive, {MIN_SEEDS} to --max-seeds until --precision)")
+    p.add_argument("--max-seeds", type=int, default=MAX_SEEDS, help=f"adaptive study: at most this many seeds a "
+                                                                     f"cell (default {MAX_SEEDS})")
+    p.add_argument("--precision", type=float, default=PRECISION,
+                   help="adaptive study: the RMSE interval's half-width goal, a fraction of the RMSE (default 0.1)")
+    p.add_argument("--fit-spp", default=None, help="LOW:HIGH: the spp range of the slopes (default: all)")
     p.add_argument("--evaluator", default="twin", choices=("twin", "cycles"))
-    p.add_argument("--mode", default="shift")
+    p.add_argument("--mode", default=None, help="decorrelation mode of every row (default: each method's own, "
+                                                "else shift; method@mode picks one row's)")
     p.add_argument("--resolution", default=None, help="WxH (default: each scene's own)")
     p.add_argument("--target", type=float, default=0.01, help="RMSE for the 'first to reach' table")
     p.add_argument("--workers", type=int, default=0, help="Dask LocalCluster worker processes (0: serial)")

@@ -425,17 +425,30 @@ class CyclesEvaluator:
         return self._render_at(width, height, None, 0.0)
 
     def render_native(self, spp: int, filter_type: str = "BOX", filter_width: float = 1.0, seed: int = 0,
-                      frame=None, pattern: str | None = None, size: tuple[int, int] | None = None) -> np.ndarray:
+                      frame=None, pattern: str | None = None, size: tuple[int, int] | None = None,
+                      camera: str | None = None) -> np.ndarray:
         """Cycles' own sampler at spp samples per pixel (the user's alternative, and the reference);
         pattern: scene.cycles.sampling_pattern for this render (None: the scene's own); size: (w, h)
-        pixels of the same frame instead of the scene's (benchmarks: one pass as large as a batch)."""
+        pixels of the same frame instead of the scene's (benchmarks: one pass as large as a batch);
+        camera "identity": through an OSL camera that passes Cycles' film position through (the pinhole of
+        the film cameras), so the render pays the route our own positions take and nothing else."""
         if pattern is not None:
             with self.sampling_pattern(pattern):
-                return self.render_native(spp, filter_type, filter_width, seed, frame, size=size)
+                return self.render_native(spp, filter_type, filter_width, seed, frame, size=size, camera=camera)
         if self.tiny:
             raise ValueError(f"resolution: Cycles' own renders need at least {MIN_SIDE}x{MIN_SIDE} pixels, "
                              f"got {self.width}x{self.height}")
-        self._use_scene_camera()
+        if camera == "identity":
+            from .pattern_camera import pinhole_camera_source
+
+            w, h = size or (self.width, self.height)
+            self._custom_camera("identity", pinhole_camera_source(), {"base_width": w, "base_height": h})
+        elif camera is None:
+            self._use_scene_camera()
+        else:
+            raise ValueError(f"camera: must be None or 'identity', got {camera!r}")
+        if size is None and camera == "identity":
+            size = (self.width, self.height)
         cy = self.scene.cycles
         saved = (cy.samples, cy.pixel_filter_type, cy.filter_width, cy.seed)
         cy.samples, cy.pixel_filter_type, cy.filter_width, cy.seed = spp, filter_type, filter_width, seed

@@ -8,8 +8,9 @@ import time
 import numpy as np
 
 from ..core.measures.metrics import error_summary
-from ..core.study.comparison import mode_for, native_render, render_once
-from ..core.study.sweep import NATIVE, StudyPoint, StudyRecord, alias_energy, parse_row, point_stream, timed
+from ..core.runs.request import CYCLES_ROWS, route
+from ..core.study.comparison import native_render, render_once
+from ..core.study.sweep import StudyPoint, StudyRecord, alias_energy, parse_row, point_stream, timed
 
 _REFERENCES: dict = {}  # per process: (identity key) -> image; the disk cache is reference_for's
 
@@ -47,15 +48,17 @@ def run_point(point: StudyPoint) -> StudyRecord:
     with evaluator:
         reference = study_reference(spec, evaluator)
         t1 = time.perf_counter()
-        base, row_mode, pattern = parse_row(point.method)  # method@mode, cycles_native[:PATTERN]
-        if base == NATIVE:
+        base, _, pattern = parse_row(point.method)  # method@mode, cycles_native[:PATTERN], cycles_identity[:PATTERN]
+        repeats = None if point.timed else 0  # an error-only seed: one render, its seconds kept as they are
+        if base in CYCLES_ROWS:
+            camera = "identity" if base != "cycles_native" else None
             with evaluator.sampling_pattern(pattern):
-                image, timing = timed(lambda: native_render(evaluator, point.spp, point.seed))
+                image, timing = timed(lambda: native_render(evaluator, point.spp, point.seed, camera), repeats=repeats)
         else:
-            mode = row_mode or mode_for(base, point.mode)
-            run = RenderSpec(scene=spec.source or point.scene, method=base, spp=point.spp, mode=mode,
+            # point.mode is the mode it renders in (request.row_mode, decided when the study was planned)
+            run = RenderSpec(scene=spec.source or point.scene, method=base, spp=point.spp, mode=point.mode,
                              seed=point.seed, width=spec.width, height=spec.height, frame=spec.frame)
-            final, timing = timed(lambda: render_once(run, evaluator))
+            final, timing = timed(lambda: render_once(run, evaluator), repeats=repeats)
             image = final.image
     if scene is not None:
         import bpy
@@ -69,4 +72,5 @@ def run_point(point: StudyPoint) -> StudyRecord:
     return StudyRecord.of(point, timing, **error_summary(image, reference), **spectrum_fields(image, reference),
                           **pattern_fields(point.method, point.spp, point.seed), **evaluator_identity(evaluator),
                           scene_hash=content_hash(spec.source or point.scene), stream=point_stream(point.method),
-                          alias_energy=alias_energy(image, reference, spec), setup_seconds=t1 - t0)
+                          alias_energy=alias_energy(image, reference, spec), setup_seconds=t1 - t0,
+                          route=route(base, point.mode, point.spp, point.evaluator))

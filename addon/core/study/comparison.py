@@ -28,6 +28,7 @@ from ..render.contracts import Progress, RenderResult
 from ..render.exr_io import atomic_write_text, read_exr, write_exr, write_png
 from ..render.render_job import Interrupted, RenderSpec, run_identity, run_render
 from ..render.run_folder import out_lock, read_run, write_run
+from ..runs.request import resolve_mode
 from ..samplers.registry import METHODS, check_n, method
 from .sweep import NATIVE, Timing, parse_row, time_repeats, timed
 
@@ -36,11 +37,6 @@ def native_pattern(name: str) -> tuple[bool, str | None]:
     """(True, PATTERN or None) for a column "cycles_native[:PATTERN]" (Cycles' own sampler), else (False, None)."""
     base, _, pattern = parse_row(name) if name.startswith(NATIVE) else (name, None, None)
     return base == NATIVE, pattern
-
-
-def mode_for(method_name: str, mode: str) -> str:
-    """The mode a method is rendered with: its registry default_mode (regular: shared), else the one asked."""
-    return method(method_name).default_mode or mode
 
 
 def result_key(method_name: str, spp: int) -> str:
@@ -140,10 +136,11 @@ def render_once(spec: RenderSpec, evaluator, progress=None, job=None) -> tuple[R
     return final, parts
 
 
-def native_render(evaluator, spp: int, seed: int) -> tuple[np.ndarray, dict[str, float]]:
-    """One render of Cycles' own sampler (BOX, the scene's sampling pattern): (image, seconds per part)."""
+def native_render(evaluator, spp: int, seed: int, camera: str | None = None) -> tuple[np.ndarray, dict[str, float]]:
+    """One render of Cycles' own sampler (BOX, the scene's sampling pattern): (image, seconds per part);
+    camera "identity": through the identity OSL camera (the route our own positions take)."""
     t = time.perf_counter()
-    image = np.asarray(evaluator.render_native(spp, "BOX", 1.0, seed=seed))[..., :3].astype(np.float64)
+    image = np.asarray(evaluator.render_native(spp, "BOX", 1.0, seed=seed, camera=camera))[..., :3].astype(np.float64)
     return image, {"generation": 0.0, "render": time.perf_counter() - t, "accumulate": 0.0}
 
 
@@ -181,7 +178,7 @@ def run_job(spec: RenderSpec, evaluator, folder: Path, reference: np.ndarray, pr
 
 
 def run_comparison(scene: str, methods: list[str], spps: list[int], out: Path, evaluator, reference: np.ndarray,
-                   *, mode: str = "shift", filter_name: str = "box", seed: int = 0, width: int, height: int,
+                   *, mode: str | None = None, filter_name: str = "box", seed: int = 0, width: int, height: int,
                    pairs: list[tuple[str, int]] | None = None, progress=None):
     """Yield one record per (method, spp) as it finishes; pairs overrides the full product."""
     plan = pairs or [(m, k) for k in spps for m in methods]
@@ -189,7 +186,7 @@ def run_comparison(scene: str, methods: list[str], spps: list[int], out: Path, e
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     specs = [None if native_pattern(name)[0] else
-             RenderSpec(scene=scene, method=name, spp=spp, mode=mode_for(name, mode), filter=filter_name,
+             RenderSpec(scene=scene, method=name, spp=spp, mode=resolve_mode(name, mode), filter=filter_name,
                         seed=seed, width=width, height=height).validate() for name, spp in plan]
     if any(spec is None for spec in specs) and not hasattr(evaluator, "render_native"):
         raise ValueError("methods: cycles_native columns are Cycles' own sampler; they need --evaluator cycles")
