@@ -26,7 +26,8 @@ def small_study(tmp_path_factory):
 
 def test_small_study_outputs_and_plausible_slopes(small_study):
     out, summary = small_study
-    for name in ("points.csv", "points.json", "slopes.json", "summary.md", "plot_edge.png", "plot_zone_plate.png"):
+    for name in ("points.csv", "points.json", "errors.json", "slopes.json", "summary.md", "plot_edge.png",
+                 "plot_zone_plate.png"):
         assert (out / name).is_file(), name
     records = json.loads((out / "points.json").read_text())
     assert len(records) == 2 * 5 * 4 * 2  # 2 scenes x 5 methods x 4 spp x 2 seeds
@@ -37,9 +38,9 @@ def test_small_study_outputs_and_plausible_slopes(small_study):
     for scene in ("edge", "zone_plate"):
         assert -0.7 < slopes[(scene, "random")]["slope"] < -0.3  # Monte Carlo: about -0.5
         assert slopes[(scene, "jitter")]["slope"] < slopes[(scene, "random")]["slope"]  # jitter converges faster
-    assert "| scene | method | slope" in (out / "summary.md").read_text()
-    assert "| edge | 64 | sobol | " not in (out / "summary.md").read_text()  # only the rows studied
-    assert "| edge | 64 | jitter | " in (out / "summary.md").read_text()  # where the time goes, generation apart
+    assert "| scene | row (mode) | slope [95 % CI]" in (out / "summary.md").read_text()
+    assert "| edge | 64 | sobol (" not in (out / "summary.md").read_text()  # only the rows studied
+    assert "| edge | 64 | jitter (shift, twin) | " in (out / "summary.md").read_text()  # where the time goes
     assert {r["time_repeats"] for r in records} == {3}  # twins too: a discarded warm-up, then 3 timed renders
 
 

@@ -107,7 +107,8 @@ def refinement_spec(args, width: int, height: int):
     _cli.check_int(args.seed, "--seed", 0, (1 << 63) - 1)
     _cli.named("--base", registry.method, args.base)
     spec = AdaptiveSpec(base=args.base, initial=args.initial, max_spp=args.max_spp, budget=args.budget,
-                        threshold=args.threshold, criteria=parse_criteria(args.criterion), seed=args.seed)
+                        threshold=args.threshold, criteria=parse_criteria(args.criterion), seed=args.seed,
+                        filter=args.filter)
     spec.validate(width, height)
     return spec
 
@@ -141,13 +142,48 @@ def _centres(width, height):
     return pix, np.full((len(pix), 2), 0.5)
 
 
+DEFAULTS = {"spp": 16, "filter": "box", "seed": 0, "time_samples": 1, "base": "sobol", "criterion": "contrast",
+            "budget": 0, "initial": 2, "max_spp": 64, "depth": 2}
+ROW_DESTS = ("spp", "mode", "filter", "radius", "seed", "time_samples", "param", "base", "criterion", "budget",
+             "initial", "max_spp", "depth", "threshold")
+
+
+def at_the_door(args) -> None:
+    """The run request's door (addon.core.runs.request.check_options): an option the row does not use is refused,
+    naming it; then the row's defaults fill what was not given and its mode is the one rule's (resolve_mode)."""
+    from addon.core.runs.request import check_options, points_row, resolve_mode, row_kind
+    from addon.core.samplers.decorrelation import is_points
+
+    if is_points(args.method):
+        args.method = points_row(args.method.partition(":")[2])
+    check_options(args.method, {k: getattr(args, k) for k in ROW_DESTS})
+    for key, value in DEFAULTS.items():
+        if getattr(args, key) is None:
+            setattr(args, key, value)
+    kind = row_kind(args.method)
+    if kind == "method":
+        args.mode = resolve_mode(args.method, args.mode)
+    elif kind == "points":
+        args.mode = args.mode or "shift"
+        from addon.core.samplers.point_files import load_point_file
+
+        args.spp_given, args.spp = args.spp, len(load_point_file(args.method.partition(":")[2], max_points=65536,
+                                                                 dim=2))
+
+
 def main(args) -> int:
     from addon.core.render.render_job import MAX_FRAME, checkpoint_seconds
     from addon.core.render.run_folder import claim_folder
 
     checkpoint_seconds()  # a bad SAMPLING_LAB_CHECKPOINT_SECONDS is refused before any file is touched
+    spp_given = args.spp
+    at_the_door(args)
+    from addon.core.samplers.decorrelation import is_points
 
-    if args.method not in REFINEMENT:
+    if is_points(args.method):
+        if spp_given is not None and spp_given != args.spp:
+            raise _cli.UsageError(f"--spp: {args.method} holds {args.spp} points; spp is that count, got {spp_given}")
+    elif args.method not in REFINEMENT:
         registry.method(args.method)
     else:
         _cli.named("--base", registry.method, args.base)
@@ -231,25 +267,26 @@ def build_parser():
     p = _cli.parser(__doc__)
     p.add_argument("--scene", required=True, help="scene name from scenes/ or a .blend file")
     p.add_argument("--method", default="jitter",
-                   help=f"one of: {', '.join(registry.METHODS)}, or adaptive / whitted")
-    p.add_argument("--base", default="sobol", help="adaptive: the base pattern (a registry name)")
-    p.add_argument("--criterion", default="contrast",
+                   help=f"one of: {', '.join(registry.METHODS)}, adaptive / whitted, or points:FILE (.npy/.csv)")
+    p.add_argument("--base", default=None, help="adaptive: the base pattern (a registry name)")
+    p.add_argument("--criterion", default=None,
                    help="adaptive: comma-separated criteria with optional weights, e.g. contrast,object_id:2")
-    p.add_argument("--budget", type=int, default=0, help="adaptive: total samples (0: a quarter of max-spp)")
-    p.add_argument("--initial", type=int, default=2, help="adaptive: phase-1 samples per pixel (1-5)")
-    p.add_argument("--max-spp", type=int, default=64, help="adaptive: per-pixel cap")
-    p.add_argument("--depth", type=int, default=2, help="whitted: maximum subdivision depth (0-8)")
+    p.add_argument("--budget", type=int, default=None, help="adaptive: total samples (0: a quarter of max-spp)")
+    p.add_argument("--initial", type=int, default=None, help="adaptive: phase-1 samples per pixel (1-5)")
+    p.add_argument("--max-spp", type=int, default=None, help="adaptive: per-pixel cap")
+    p.add_argument("--depth", type=int, default=None, help="whitted: maximum subdivision depth (0-8)")
     p.add_argument("--threshold", type=float, default=None,
                    help="adaptive: score threshold (default 1); whitted: value difference (default 0.1)")
-    p.add_argument("--spp", type=int, default=16)
-    p.add_argument("--mode", default="shift", choices=decorrelation.MODES)
-    p.add_argument("--filter", default="box", type=filters.filter_name,
+    p.add_argument("--spp", type=int, default=None, help="samples per pixel (default 16; points:FILE: its count)")
+    p.add_argument("--mode", default=None, choices=decorrelation.MODES,
+                   help="decorrelation mode (default: the method's own, else shift)")
+    p.add_argument("--filter", default=None, type=filters.filter_name,
                    help=f"{', '.join(filters.FILTERS)} or mitchell:B,C (default box)")
     p.add_argument("--radius", type=float, default=None, help="filter radius in pixels")
-    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--seed", type=int, default=None)
     p.add_argument("--resolution", default=None, help="WxH")
     p.add_argument("--frame", type=int, default=None)
-    p.add_argument("--time-samples", type=int, default=1)
+    p.add_argument("--time-samples", type=int, default=None)
     p.add_argument("--param", action="append", help="method parameter key=value (repeatable)")
     p.add_argument("--evaluator", default="cycles", choices=("cycles", "twin"))
     p.add_argument("--out", required=True)

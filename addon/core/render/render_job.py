@@ -29,7 +29,7 @@ from typing import Iterable, TypeVar
 
 import numpy as np
 
-from ..samplers.decorrelation import PixelPattern, check_mode
+from ..samplers.decorrelation import POINTS, TABLE_MODES, PixelPattern, check_mode, is_points
 from ..samplers.registry import check_n, check_params, check_seed, method
 from .accumulator import Accumulator
 from .contracts import Evaluator, InCameraEvaluator, Progress, RenderResult
@@ -79,13 +79,25 @@ class RenderSpec:
     frame: int = 1
     time_samples: int = 1
     params: dict | None = None
+    points_sha256: str | None = None  # points:FILE: the file's content, part of the run's identity
 
     def validate(self) -> "RenderSpec":
-        m = method(self.method)
+        if is_points(self.method):  # points:FILE, its sha256 recorded: the file's points are the table
+            points = self.points()
+            if self.params:
+                raise ValueError(f"param: {self.method} is a point file; it has no method parameters")
+            if self.spp != len(points):
+                raise ValueError(f"spp: {self.method} holds {len(points)} points; spp is that count, got {self.spp!r}")
+        else:
+            m = method(self.method)
         if not _is_int(self.spp) or not 1 <= self.spp <= MAX_SPP:
             raise ValueError(f"spp: must be an integer in [1, {MAX_SPP}], got {self.spp!r}")
-        check_n(m, self.spp, 2, check_params(m, self.params or {}), name="spp")  # jitter: a square spp; oa_bush: p^t
+        if not is_points(self.method):
+            check_n(m, self.spp, 2, check_params(m, self.params or {}), name="spp")  # jitter: square; oa_bush: p^t
         check_mode(self.mode)
+        if is_points(self.method) and self.mode not in TABLE_MODES:
+            raise ValueError(f"mode: {self.method} is one pattern; {self.mode} needs a new pattern per pixel or one "
+                             f"screen-wide sequence; allowed: {', '.join(TABLE_MODES)}")
         check_filter(self.filter, self.radius)
         check_seed(self.seed)
         for name in ("width", "height"):
@@ -108,6 +120,20 @@ class RenderSpec:
 
     def key(self) -> str:
         return json.dumps(asdict(self), sort_keys=True)
+
+    def points(self) -> np.ndarray:
+        """points:FILE: the file's 2-D points, checked against points_sha256 where it is set (set it on first read:
+        the run is identified by the file's content, and a file changed under a run is refused)."""
+        from ..samplers.point_files import file_sha256, load_point_file
+
+        path = self.method[len(POINTS):]
+        points = load_point_file(path, label="points", max_points=MAX_SPP, dim=2)
+        digest = file_sha256(Path(path))
+        if self.points_sha256 is None:
+            self.points_sha256 = digest
+        elif digest != self.points_sha256:
+            raise ValueError(f"points: {path} changed while the run was set up (sha256 differs); run it again")
+        return points
 
 
 def evaluator_identity(evaluator) -> dict:
@@ -240,8 +266,9 @@ def _deferred_sigint():
 
 def pattern_for(spec: RenderSpec) -> PixelPattern:
     """The run's in-pixel positions (x right, y down), produced pass by pass."""
+    table = spec.points() if is_points(spec.method) else None
     return PixelPattern(spec.method, spec.spp, spec.height, spec.width, mode=spec.mode, dim=2,
-                        seed=spec.seed, **(spec.params or {}))
+                        seed=spec.seed, table=table, **(spec.params or {}))
 
 
 def pass_time(spec: RenderSpec, k: int) -> tuple[int, float]:

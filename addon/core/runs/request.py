@@ -95,3 +95,66 @@ def route(method_name: str, mode: str, spp: int, evaluator: str, params: dict | 
     if hashed or (mode in ("shift", "rotate_shift") and spp <= IN_SHADER_TABLE):
         return "pattern camera"
     return "positions texture"
+
+
+# -- the run request ----------------------------------------------------------------------------------------------
+REFINEMENT = ("adaptive", "whitted")
+# The options each kind of row uses (dest names; the CLI's --time-samples is time_samples). An option given to a
+# row that does not use it is refused at the door, naming the option, the row and why.
+ROW_OPTIONS = {
+    "method": ("spp", "mode", "filter", "radius", "seed", "time_samples", "param", "frame", "resolution"),
+    "points": ("spp", "mode", "filter", "radius", "seed", "time_samples", "frame", "resolution"),
+    "adaptive": ("base", "criterion", "budget", "initial", "max_spp", "threshold", "seed", "filter", "frame",
+                 "resolution"),
+    "whitted": ("depth", "threshold", "frame", "resolution"),
+}
+WHY = {
+    ("adaptive", "spp"): "adaptive decides each pixel's count; set --initial, --max-spp and --budget",
+    ("adaptive", "mode"): "adaptive draws its positions from --base, refined where the criterion says",
+    ("adaptive", "radius"): "adaptive's filter keeps its own radius",
+    ("adaptive", "time_samples"): "adaptive renders one instant (--frame)",
+    ("adaptive", "param"): "adaptive's base pattern takes its default parameters",
+    ("whitted", "spp"): "Whitted's samples are pixel corners and centres, subdivided down to --depth",
+    ("whitted", "mode"): "Whitted samples corners and centres, no pattern",
+    ("whitted", "filter"): "Whitted averages its own subdivision (1/2 centre + 1/8 each corner), no filter",
+    ("whitted", "radius"): "Whitted uses no reconstruction filter",
+    ("whitted", "seed"): "Whitted is deterministic",
+    ("whitted", "time_samples"): "Whitted renders one instant (--frame)",
+    ("whitted", "param"): "Whitted has no pattern parameters",
+    ("points", "param"): "a point file has no method parameters",
+}
+ONLY = {"base": "adaptive", "criterion": "adaptive", "budget": "adaptive", "initial": "adaptive",
+        "max_spp": "adaptive", "depth": "whitted", "threshold": "adaptive and whitted"}
+
+
+def row_kind(row: str) -> str:
+    """"method", "points", "adaptive" or "whitted" of a --method value."""
+    from ..samplers.decorrelation import is_points
+
+    if row in REFINEMENT:
+        return row
+    if is_points(row):
+        return "points"
+    return "method"
+
+
+def check_options(row: str, given: dict) -> None:
+    """The door: every option given (not None) must be one the row uses; ValueError naming the first that is not."""
+    kind = row_kind(row)
+    allowed = ROW_OPTIONS[kind]
+    for option, value in given.items():
+        if value is None or option in allowed:
+            continue
+        why = WHY.get((kind, option)) or (f"only {ONLY[option]} uses it" if option in ONLY else "it does not apply")
+        shown = "points:FILE" if kind == "points" else row
+        raise ValueError(f"{option.replace('_', '-')}: --method {shown} does not use it ({why}); "
+                         f"{shown} takes {', '.join('--' + o.replace('_', '-') for o in allowed)}")
+
+
+def points_row(path: str) -> str:
+    """points:FILE with FILE made absolute (a run folder's identity must not depend on the working directory)."""
+    import os
+
+    from ..samplers.decorrelation import POINTS
+
+    return POINTS + os.path.abspath(path)

@@ -21,6 +21,12 @@ from ..common.unit_interval import clamp_unit
 from .registry import METHODS, check_params, check_seed, generate, generate_many, method
 
 MODES = ("shared", "shift", "rotate_shift", "independent", "zsobol")
+TABLE_MODES = ("shared", "shift", "rotate_shift")  # the modes of one table (a point file has no others)
+POINTS = "points:"  # a row "points:FILE": a user's own point set (point_files.py) instead of a registry method
+
+
+def is_points(name) -> bool:
+    return isinstance(name, str) and name.startswith(POINTS)
 MAX_POSITIONS = 200_000_000  # H*W*K*dim float64 values held at once (1.6 GB), independent mode
 GOLDEN = 0x9E3779B9
 
@@ -76,7 +82,7 @@ class PixelPattern:
     """The positions of one run: a table of K points and, per pixel, its decorrelation."""
 
     def __init__(self, name: str, spp: int, height: int, width: int, *, mode: str = "shift", dim: int = 2,
-                 seed: int = 0, **params):
+                 seed: int = 0, table: np.ndarray | None = None, **params):
         check_mode(mode)
         for label, v in (("height", height), ("width", width)):
             if not isinstance(v, (int, np.integer)) or v < 1:
@@ -84,8 +90,21 @@ class PixelPattern:
         self.seed = check_seed(seed)
         self.mode, self.dim, self.spp = mode, dim, spp
         self.height, self.width = height, width
+        self.shift: np.ndarray | None = None
+        self.symmetry: np.ndarray | None = None
+        self.full: np.ndarray | None = None
+        self.screen = None
+        self.table: np.ndarray | None = None
+        if is_points(name):  # a user's point file: one table, spread over the pixels like any table
+            if mode not in TABLE_MODES:
+                raise ValueError(f"mode: a point file is one pattern; {mode} needs a new pattern per pixel or one "
+                                 f"screen-wide sequence; allowed: {', '.join(TABLE_MODES)}")
+            if table is None or len(table) != spp:
+                raise ValueError(f"spp: {name} holds {0 if table is None else len(table)} points; spp must be that")
+            self.hashed = False
+            self._table_modes(np.asarray(table, dtype=np.float64)[:, :dim])
+            return
         m = method(name)
-        self.shift = self.symmetry = self.full = self.screen = None
         self.hashed = mode == "independent" and m.hashed_in_camera and dim <= 2 and not params
         if self.hashed:
             # Independent uniform samples: each (pixel, pass) hashed, so the film camera can compute
@@ -114,10 +133,14 @@ class PixelPattern:
             self.full = pts.reshape(height, width, spp, dim)
             self.table = None
             return
-        self.table = generate(name, spp, dim=dim, seed=self.seed, **params)
+        self._table_modes(generate(name, spp, dim=dim, seed=self.seed, **params))
+
+    def _table_modes(self, table: np.ndarray) -> None:
+        """shared / shift / rotate_shift: one table, per-pixel shifts and symmetries from the seed's hashes."""
+        self.table, dim, mode = table, self.dim, self.mode
         if mode == "shared":
             return
-        hashes = pixel_hashes(height, width, self.seed, dim + 1)
+        hashes = pixel_hashes(self.height, self.width, self.seed, dim + 1)
         self.shift = np.moveaxis((hashes[:dim] >> np.uint32(8)).astype(np.float64) * 2.0**-24, 0, -1)
         if mode == "rotate_shift":
             self.symmetry = (hashes[dim] >> np.uint32(29)).astype(np.int64)

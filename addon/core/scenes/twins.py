@@ -266,9 +266,93 @@ def small_objects(spec, x, y, t):
     return _select(inside, _colour(p, "object_color"), _colour(p, "background"))
 
 
+# -- what each sample hit: object, material and texture-cell ids (adaptive object_id / signature) -----------------
+def _cell(a, b=None):
+    """(a mod 2048) + 2048 (b mod 2048), as the Cycles scenes' signature AOV writes a texture cell."""
+    a = np.mod(np.floor(a), 2048)
+    return a if b is None else a + 2048 * np.mod(np.floor(b), 2048)
+
+
+def _ids(obj, mat, cell=None) -> np.ndarray:
+    obj = np.asarray(obj, dtype=np.float64)
+    return np.stack([obj, np.broadcast_to(np.asarray(mat, np.float64), obj.shape),
+                     np.zeros_like(obj) if cell is None else np.broadcast_to(np.asarray(cell, np.float64), obj.shape)],
+                    axis=-1)
+
+
+def checkerboard_ids(spec, x, y, t):
+    p = spec.params
+    wx, wy = world_xy(spec, x, y)
+    extent, square = p.get("extent", 4000.0), p.get("square", 0.5)
+    with np.errstate(invalid="ignore"):
+        on = np.isfinite(wx) & (np.abs(wx) <= extent) & (np.abs(wy) <= extent)
+        cell = np.where(on, _cell(np.nan_to_num(wx) / square, np.nan_to_num(wy) / square), 0)
+    return _ids(on * 1, on * 1, cell)
+
+
+def fence_ids(spec, x, y, t):
+    p = spec.params
+    hit, ok = _plane_hit(spec, x, y, axis=1, value=0.0)
+    hx, hz = hit[0], hit[2]
+    with np.errstate(invalid="ignore"):
+        on = ok & (hx >= -p["length"] / 20) & (hx <= p["length"]) & (hz >= 0) & (hz <= p["height"])
+        plank = on & (np.mod(hx / p["period"], 1.0) < p["plank"])
+        cell = np.where(plank, _cell(np.nan_to_num(hx) / p["period"]), 0)
+    return _ids(plank * 1, plank * 1, cell)
+
+
+def moire_ids(spec, x, y, t):
+    p = spec.params
+    u, v = _rotated(*world_xy(spec, x, y), p["angle_deg"])
+    frac_w = p["width"] / p["period"]
+    on_u, on_v = np.mod(u / p["period"], 1.0) < frac_w, np.mod(v / p["period"], 1.0) < frac_w
+    line = on_u | on_v
+    return _ids(line * 1, line * 1, np.where(line, _cell(u / p["period"], v / p["period"]), 0))
+
+
+def edge_ids(spec, x, y, t):
+    """Dark half-plane 1, light 2, the k-th line 3 + k (objects and materials alike)."""
+    p = spec.params
+    wx, wy = world_xy(spec, x, y)
+    (enx, eny, ec), lines = _edge_geometry(p)
+    obj = np.where(enx * wx + eny * wy < ec, 1, 2)
+    for k, ((ax, ay, ac), (bx, by, bc)) in enumerate(lines):
+        obj = np.where((ax * wx + ay * wy < ac) & (bx * wx + by * wy < bc), 3 + k, obj)
+    return _ids(obj, obj)
+
+
+def one_object_ids(spec, x, y, t):
+    """One object with one material everywhere (the zone plate's plane)."""
+    return _ids(np.ones(np.broadcast(np.asarray(x), np.asarray(y)).shape), 1)
+
+
+def wagon_wheel_ids(spec, x, y, t):
+    p = spec.params
+    wx, wy = world_xy(spec, x, y)
+    r = np.hypot(wx, wy)
+    angle = np.arctan2(wy, wx) - wheel_angle(spec, t)
+    turns = angle * p["spokes"] / (2 * math.pi)
+    spoke = np.mod(turns, 1.0) < p["spoke_fraction"]
+    on = (r < p["radius"]) & (spoke | (r < p["hub"]))
+    return _ids(on * 1, on * 1, np.where(on & (r >= p["hub"]), _cell(np.mod(turns, p["spokes"])), 0))
+
+
+def small_objects_ids(spec, x, y, t):
+    p = spec.params
+    wx, wy = world_xy(spec, x, y)
+    t = np.asarray(t, dtype=np.float64)
+    obj = np.zeros(np.broadcast(wx, t).shape)
+    for k, (cx, cy, w, h, vx, vy) in enumerate(p["rectangles"]):
+        ox, oy = cx + vx * t, cy + vy * t
+        obj = np.where((np.abs(wx - ox) <= w / 2) & (np.abs(wy - oy) <= h / 2), k + 1, obj)
+    return _ids(obj, (obj > 0) * 1)
+
+
 TWINS = {"checkerboard": checkerboard, "fence": fence, "moire": moire, "edge": edge,
          "zone_plate": zone_plate, "wagon_wheel": wagon_wheel, "small_objects": small_objects}
 BOX_INTEGRALS = {"edge": edge_box_integral, "zone_plate": zone_plate_box_integral}
+TWIN_IDS = {"checkerboard": checkerboard_ids, "fence": fence_ids, "moire": moire_ids, "edge": edge_ids,
+            "zone_plate": one_object_ids, "wagon_wheel": wagon_wheel_ids, "small_objects": small_objects_ids}
 
 
 class TwinEvaluator:
@@ -302,9 +386,15 @@ class TwinEvaluator:
         off = np.broadcast_to(np.asarray(offset, float), (1, self.height, self.width, 2))
         return self.render_passes(off, frame, subframe)[0]
 
-    def render_points(self, pixel_xy, offsets, frame=None, subframe=0.0):
+    def render_points(self, pixel_xy, offsets, frame=None, subframe=0.0, with_ids: bool = False):
+        """Values at film positions pixel + offset; with_ids also (N, 3) object, material and texture-cell ids of
+        what each sample hit, as the Cycles scene's index passes and signature AOV give them."""
         t = (self.spec.frame if frame is None else frame) + subframe
-        return self.values(pixel_xy[:, 0] + offsets[:, 0], pixel_xy[:, 1] + offsets[:, 1], t)
+        x, y = pixel_xy[:, 0] + offsets[:, 0], pixel_xy[:, 1] + offsets[:, 1]
+        values = self.values(x, y, t)
+        if not with_ids:
+            return values
+        return values, TWIN_IDS[self.spec.kind](self.spec, np.asarray(x, float), np.asarray(y, float), t)
 
     def box_integral(self) -> np.ndarray | None:
         fn = BOX_INTEGRALS.get(self.spec.kind)
