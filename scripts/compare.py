@@ -50,6 +50,9 @@ def check_args(args, pairs=None) -> list[str]:
         raise _cli.UsageError("--spp: with several scenes the rows are scenes; give one spp value")
     check_plan(methods if pairs is None else sorted({m for m, _ in pairs}),
                spps if pairs is None else sorted({k for _, k in pairs}))
+    native = [m for m in (methods if pairs is None else [m for m, _ in pairs]) if native_pattern(m)[0]]
+    if native and args.evaluator != "cycles":  # refused before the reference is made: nothing is written
+        raise _cli.UsageError(f"--methods: {native[0]} is Cycles' own sampler; it needs --evaluator cycles")
     _cli.check_int(args.reference_spp, "--reference-spp", 1, MAX_SPP)
     check_seed(args.seed)
     time_repeats()  # SAMPLING_LAB_TIME_REPEATS, checked before any render
@@ -86,6 +89,11 @@ def run(args, pairs=None):
     the scenes, at one spp; --pairs gives exactly these (method, spp) results in reading order."""
     from addon.core.render.run_folder import claim_folder
 
+    from addon.core.runs.request import points_row
+    from addon.core.samplers.decorrelation import is_points
+
+    args.methods = ",".join(points_row(m.partition(":")[2]) if is_points(m) else m
+                            for m in _cli.parse_list(args.methods, "--methods"))  # point files: absolute paths
     pairs = pairs if pairs is not None else parse_pairs(getattr(args, "pairs", None))
     if pairs is not None:
         args.methods = ",".join(dict.fromkeys(m for m, _ in pairs))
@@ -176,11 +184,13 @@ def add_arguments(p, methods="jitter,halton,poisson", spp="1,16", scene="checker
     from addon.core.samplers import decorrelation
 
     p.add_argument("--scene", default=scene, help="a scene, or several (a,b,c) for a board with scenes as rows")
-    p.add_argument("--methods", default=methods, help="comma-separated registry names")
+    p.add_argument("--methods", default=methods, help="comma-separated registry names, cycles_native[:PATTERN] or "
+                                                      "points:FILE (a .npy/.csv point set)")
     p.add_argument("--spp", default=spp, help="comma-separated sample counts")
     p.add_argument("--pairs", default=None, help="METHOD:SPP,... exactly these results in reading order "
                                                  "(instead of methods x spp)")
-    p.add_argument("--mode", default="shift", choices=decorrelation.MODES)
+    p.add_argument("--mode", default=None, choices=decorrelation.MODES,
+                   help="decorrelation mode of every column (default: each method's own, else shift)")
     p.add_argument("--filter", default="box", type=filters.filter_name,
                    help=f"{', '.join(filters.FILTERS)} or mitchell:B,C (default box)")
     p.add_argument("--seed", type=int, default=0)

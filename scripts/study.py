@@ -118,18 +118,22 @@ def max_workers() -> int:
 def check_args(args):
     """Every argument checked before any work: one line naming the bad one."""
     from addon.core.render.render_job import MAX_SPP, RenderSpec
-    from addon.core.runs.request import row_mode
-    from addon.core.samplers.decorrelation import check_mode
+    from addon.core.runs.request import CYCLES_ROWS, point_count, points_row, row_mode
+    from addon.core.samplers.decorrelation import check_mode, is_points
     from addon.core.samplers.registry import check_n, method
     from addon.core.scenes.scene_spec import load_scene
-    from addon.core.study.sweep import NATIVE, parse_row
+    from addon.core.study.sweep import parse_row
 
     resolution = _cli.parse_resolution(args.resolution)
     scenes = _cli.parse_list(args.scenes, "--scenes")
     methods = _cli.parse_list(args.methods, "--methods")
     spps = _cli.parse_int_list(args.spp, "--spp")
+    methods = [points_row(m.partition(":")[2]) if is_points(m) else m for m in methods]  # absolute paths
     rows = {m: parse_row(m, args.evaluator) for m in methods}  # method, method@mode, cycles_native[:PATTERN]
-    ours = [m for m in methods if rows[m][0] != NATIVE]
+    ours = [m for m in methods if rows[m][0] not in CYCLES_ROWS and not is_points(m)]
+    for m in methods:
+        if is_points(m) and point_count(m) not in spps:
+            raise _cli.UsageError(f"--spp: {m} holds {point_count(m)} points; add {point_count(m)} to --spp")
     for spp in spps:
         _cli.check_int(spp, "--spp", 1, MAX_SPP)
         for m in ours:

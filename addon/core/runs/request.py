@@ -26,19 +26,30 @@ ROUTES = ("twin", "pattern camera", "positions texture", "camera shift", "native
 
 
 def resolve_mode(method_name: str, asked: str | None = None) -> str:
-    """The decorrelation mode a method renders in: asked, else its registry default_mode, else shift."""
-    from ..samplers.decorrelation import check_mode
+    """The decorrelation mode a method renders in: asked, else its registry default_mode, else shift (a point
+    file: shift)."""
+    from ..samplers.decorrelation import check_mode, is_points
     from ..samplers.registry import method
 
     if asked is not None:
         return check_mode(asked)
+    if is_points(method_name):
+        return DEFAULT_MODE
     return method(method_name).default_mode or DEFAULT_MODE
+
+
+def point_count(row: str) -> int:
+    """points:FILE: how many 2-D points the file holds (its spp), the file checked (ValueError naming its first bad
+    line)."""
+    from ..samplers.point_files import load_point_file
+
+    return len(load_point_file(row.partition(":")[2], max_points=65536, dim=2))
 
 
 def parse_row(name: str, evaluator: str | None = None) -> tuple[str, str | None, str | None]:
     """A row: "method", "method@mode", "cycles_native[:PATTERN]" or "cycles_identity[:PATTERN]" (Cycles only).
     Returns (method, NATIVE or IDENTITY; mode or None; pattern or None)."""
-    from ..samplers.decorrelation import check_mode
+    from ..samplers.decorrelation import check_mode, is_points
     from ..samplers.registry import method
 
     if not isinstance(name, str) or not name:
@@ -52,6 +63,9 @@ def parse_row(name: str, evaluator: str | None = None) -> tuple[str, str | None,
             if evaluator is not None and evaluator != "cycles":
                 raise ValueError(f"methods: {name} is Cycles' own sampler; it needs --evaluator cycles")
             return base, None, pattern
+    if is_points(name):  # points:FILE (a user's own 2-D point set; its spp is its count)
+        point_count(name)
+        return points_row(name.partition(":")[2]), None, None
     base, _, mode = name.partition("@")
     method(base)
     if mode:
@@ -70,10 +84,13 @@ def row_mode(name: str, asked: str | None = None) -> str:
 def draws_differ(method_name: str, mode: str, params: dict | None = None) -> bool:
     """Whether two seeds give two different draws: not for a deterministic pattern in shared mode (the same
     bits in every pixel for every seed), so one seed of it is all there is to render."""
+    from ..samplers.decorrelation import is_points
     from ..samplers.registry import METHODS
 
     if method_name in CYCLES_ROWS:
         return True
+    if is_points(method_name):
+        return mode != "shared"  # one file: only the per-pixel shifts and symmetries differ by seed
     m = METHODS[method_name]
     return not (mode == "shared" and m.deterministic and not (params or {}).get("scramble"))
 
@@ -90,8 +107,8 @@ def route(method_name: str, mode: str, spp: int, evaluator: str, params: dict | 
         return "twin"
     if mode == "shared":
         return "camera shift"
-    m = METHODS[method_name]
-    hashed = mode == "independent" and m.hashed_in_camera and not params
+    m = METHODS.get(method_name)  # None: a point file
+    hashed = m is not None and mode == "independent" and m.hashed_in_camera and not params
     if hashed or (mode in ("shift", "rotate_shift") and spp <= IN_SHADER_TABLE):
         return "pattern camera"
     return "positions texture"

@@ -28,7 +28,8 @@ from ..render.contracts import Progress, RenderResult
 from ..render.exr_io import atomic_write_text, read_exr, write_exr, write_png
 from ..render.render_job import Interrupted, RenderSpec, run_identity, run_render
 from ..render.run_folder import out_lock, read_run, write_run
-from ..runs.request import resolve_mode
+from ..runs.request import point_count, resolve_mode
+from ..samplers.decorrelation import is_points
 from ..samplers.registry import METHODS, check_n, method
 from .sweep import NATIVE, Timing, parse_row, time_repeats, timed
 
@@ -40,7 +41,13 @@ def native_pattern(name: str) -> tuple[bool, str | None]:
 
 
 def result_key(method_name: str, spp: int) -> str:
-    """A result's folder name (a column "cycles_native:X" becomes "cycles_native-X": no ':' in paths)."""
+    """A result's folder name (a column "cycles_native:X" becomes "cycles_native-X": no ':' in paths; a point file
+    "points-<its stem>-<8 hex of its sha256>")."""
+    if is_points(method_name):
+        from ..samplers.point_files import file_sha256
+
+        path = Path(method_name.partition(":")[2])
+        return f"points-{path.stem}-{file_sha256(path)[:8]}_{spp}"
     return f"{method_name.replace(':', '-')}_{spp}"
 
 
@@ -72,6 +79,11 @@ def check_plan(methods: list[str], spps: list[int]) -> None:
     for name in methods:
         if native_pattern(name)[0]:
             continue  # Cycles' own sampler takes any spp; the pattern is checked by Blender when it renders
+        if is_points(name):
+            count = point_count(name)
+            if any(spp != count for spp in spps):
+                raise ValueError(f"spp: {name} holds {count} points; its column takes spp {count} only")
+            continue
         m = method(name)
         for spp in spps:
             check_n(m, spp, 2, name="spp")
@@ -170,7 +182,8 @@ def run_job(spec: RenderSpec, evaluator, folder: Path, reference: np.ndarray, pr
                               "rerun the same command to continue") from None
 
     final, timing = timed(lambda: render_once(spec, evaluator, report(0), job), again, repeats)
-    result = ComparisonResult(asdict(spec), identity["evaluator"], METHODS[spec.method].label,
+    label = Path(spec.method.partition(":")[2]).name if is_points(spec.method) else METHODS[spec.method].label
+    result = ComparisonResult(asdict(spec), identity["evaluator"], label,
                               final.stats["samples"], final.stats, error_summary(final.image, reference), timing,
                               identity, folder).write(final.image)
     checkpoint.unlink(missing_ok=True)

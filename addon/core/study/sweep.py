@@ -217,6 +217,8 @@ def plan(scenes, methods, spps, seeds: int | dict, evaluator: str, mode: str | N
     mode is request.row_mode's (method@mode, else mode where given, else the registry default_mode, else shift);
     a deterministic pattern in shared mode gets one seed (every seed would give the same bits). The first
     TIMED_SEEDS seeds of a cell are timed; the rest measure error only."""
+    from ..runs.request import point_count
+    from ..samplers.decorrelation import is_points
     from ..samplers.registry import check_n, method
 
     points = []
@@ -228,7 +230,10 @@ def plan(scenes, methods, spps, seeds: int | dict, evaluator: str, mode: str | N
             base, at_mode, _ = parse_row(name, evaluator)
             run_mode = row_mode(name, mode)
             for spp in spps:
-                if base not in CYCLES_ROWS:
+                if is_points(base):
+                    if spp != point_count(base):
+                        continue  # a point file is one spp: its count
+                elif base not in CYCLES_ROWS:
                     try:
                         check_n(method(base), spp, 2)
                     except ValueError:
@@ -268,12 +273,17 @@ def pattern_fields(name: str, spp: int, seed: int) -> dict:
     """The point-set measure of a study row's pattern (spp points in 2-D, its default parameters): the wrap-around
     L2 discrepancy, the toroidal one that suits a pixel tile (None above PATTERN_MEASURE_MAX_SPP or for Cycles)."""
     from ..measures.analysis import l2_discrepancy
+    from ..samplers.decorrelation import is_points
+    from ..samplers.point_files import load_point_file
     from ..samplers.registry import generate
 
     base = parse_row(name)[0]
     if base in CYCLES_ROWS or spp > PATTERN_MEASURE_MAX_SPP:
         return {"pattern_wraparound_l2_discrepancy": None}
-    points = generate(base, spp, dim=2, seed=seed)
+    if is_points(base):
+        points = load_point_file(base.partition(":")[2], dim=2)
+    else:
+        points = generate(base, spp, dim=2, seed=seed)
     return {"pattern_wraparound_l2_discrepancy": l2_discrepancy(points, "wraparound")}
 
 
