@@ -20,9 +20,9 @@ MAX_MAGNIFY = 32
 MAX_BOARD_SIDE = 16384
 
 
-def _bar(total: int, quiet: bool):
-    """The scripts' one progress bar (tqdm, ETA), over every pass of every render."""
-    return _cli.progress_bar(total, "  renders", "pass", quiet=quiet)
+def _bar(total: int, quiet: bool, scene: str = ""):
+    """The scripts' one progress bar (tqdm, ETA), over every pass of every render, naming the scene."""
+    return _cli.progress_bar(total, f"  {scene}: renders" if scene else "  renders", "pass", quiet=quiet)
 
 
 def make_reference(spec, evaluator, out, reference_spp):
@@ -88,7 +88,6 @@ def run(args, pairs=None):
     """Renders, reference, board, export. Several scenes (--scene a,b) make a board whose rows are
     the scenes, at one spp; --pairs gives exactly these (method, spp) results in reading order."""
     from addon.core.render.run_folder import claim_folder
-
     from addon.core.runs.request import points_row
     from addon.core.samplers.decorrelation import is_points
 
@@ -157,7 +156,7 @@ def run_scene(args, pairs=None):
     records = []
     plan = pairs or [(m, k) for k in spps for m in methods]
     renders = 1 + time_repeats()  # each result: the warm-up render that makes its image, then the timed ones
-    bar = _bar(renders * sum(k for _, k in plan), args.quiet)  # one bar over every pass of every render, with ETA
+    bar = _bar(renders * sum(k for _, k in plan), args.quiet, spec.name)  # every pass of every render, with ETA
     done = 0
 
     def step(state) -> None:
@@ -174,7 +173,7 @@ def run_scene(args, pairs=None):
             bar.n = done
             bar.refresh()
             if not args.quiet:
-                bar.write(f"  {result.line()}", file=sys.stderr)
+                bar.write(f"  {spec.name}: {result.line()}", file=sys.stderr)
     export(args, out)
     return records
 

@@ -34,8 +34,11 @@ def open_scene(args):
         check_blend(args.scene)
         import bpy
 
+        from addon.blender.evaluator import quiet_stdout
+
         try:
-            bpy.ops.wm.open_mainfile(filepath=os.path.abspath(args.scene))
+            with quiet_stdout():  # Blender prints "Read blend: ..." on stdout; stdout is the JSON's alone
+                bpy.ops.wm.open_mainfile(filepath=os.path.abspath(args.scene))
         except RuntimeError as exc:
             reason = " ".join(str(exc).split())[:200]
             raise _cli.UsageError(f"--scene: {args.scene} cannot be opened by Blender ({reason})") from None
@@ -212,7 +215,7 @@ def main(args) -> int:
 
 
 def render_into(args, out: Path, res) -> int:
-    from addon.core.render.run_folder import render_run, write_run
+    from addon.core.render.run_folder import check_not_another_run, render_run, write_run
 
     scene, spec = open_scene(args)
     if scene is not None:
@@ -240,6 +243,7 @@ def render_into(args, out: Path, res) -> int:
             identity = {"spec": dict(asdict(rspec), method=args.method, width=width, height=height, frame=frame),
                         "scene": args.scene, "scene_hash": content_hash(args.scene),
                         "stream": stream_of(args.method), **evaluator_identity(evaluator)}
+            check_not_another_run(out, identity)
             result = refinement(args, rspec, evaluator, width, height, out)
         record = {"method": args.method, "scene": args.scene, "stats": result["stats"],
                   "seconds": time.perf_counter() - t0}

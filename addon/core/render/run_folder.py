@@ -236,6 +236,20 @@ def run_folder_for(parent, identity: dict) -> Path:
     raise AssertionError("unreachable")
 
 
+def check_not_another_run(folder, identity: dict, name: str = "--out") -> None:
+    """A finished run in folder (its run.json) is never replaced by a different run: ValueError naming the folder
+    and what differs. The same run may be made again in place."""
+    from .render_job import identity_differences
+
+    record = read_run(folder)
+    if record is None or not isinstance(record.get("identity"), dict):
+        return
+    if record["identity"] != _json(identity):
+        differs = identity_differences(record["identity"], _json(identity)) or "another run"
+        raise ValueError(f"{name}: {folder} holds a finished run of another request ({differs}); choose another "
+                         f"{name} or delete that folder")
+
+
 def render_run(spec, evaluator, folder, *, resume: bool = True, identity: dict | None = None,
                record: dict | None = None, restart_hint: str | None = None,
                continue_hint: str = "resume to continue"):
@@ -247,6 +261,7 @@ def render_run(spec, evaluator, folder, *, resume: bool = True, identity: dict |
 
     folder = Path(folder)
     identity = identity or run_identity(spec, evaluator)
+    check_not_another_run(folder, identity)
     checkpoint = folder / "checkpoint.npz"
     job = run_render(spec, evaluator, checkpoint=checkpoint, resume=resume, identity=identity,
                      restart_hint=restart_hint, continue_hint=continue_hint)
@@ -262,7 +277,10 @@ def _render_run(spec, evaluator, folder, job, identity, record):
             final = state
         else:
             yield state
-    final.timing = dict(final.timing, **getattr(evaluator, "timing", {}), total=time.perf_counter() - t0)
+    # total: this session's wall time, or where a resumed run's parts (summed over its sessions) exceed it, their
+    # sum: the parts never add up to more than the total.
+    parts = sum(float(final.timing.get(k, 0.0)) for k in ("generation", "render", "accumulate"))
+    final.timing = dict(final.timing, **getattr(evaluator, "timing", {}), total=max(time.perf_counter() - t0, parts))
     write_run(folder, final.image, identity, dict({"spec": asdict(spec), "evaluator": identity["evaluator"],
                                                    "samples": final.stats["samples"], "stats": final.stats},
                                                   **record), final.timing)

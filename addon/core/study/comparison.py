@@ -119,7 +119,8 @@ class ComparisonResult:
     def line(self) -> str:
         """One printed line: method, spp, errors, seconds and their split."""
         t = self.timing
-        return (f"{self.spec['method']:>15} {self.spec['spp']:>5} spp  RMSE {self.errors['rmse']:.4f}  "
+        return (f"{self.spec['method']:>15} {self.spec['spp']:>5} spp  RMSE {self.errors['rmse']:.4f} "
+                f"(one draw, seed {self.spec.get('seed', 0)})  "
                 f"dE {self.errors['delta_e_mean']:.2f}  {t.total:.2f} s = gen {t.generation:.2f} + "
                 f"render {t.render:.2f} + acc {t.accumulate:.2f} s (median of {t.repeats}"
                 + ("" if t.warmup is None else f"; warm-up {t.warmup:.2f} s") + ")")
