@@ -73,8 +73,8 @@ def test_adaptive_reuses_every_earlier_sample():
 
 @pytest.mark.parametrize("scene", ["edge", "checkerboard"])
 def test_adaptive_beats_uniform_jitter_at_equal_samples(scene):
-    from addon.blender.reference import reference_for
     from addon.core.refine.adaptive import compare_with_uniform
+    from addon.core.render.reference import reference_for
     from addon.core.scenes.scene_spec import load_scene
     from addon.core.scenes.twins import TwinEvaluator
 

@@ -332,8 +332,8 @@ def test_a_second_writer_into_the_same_out_is_refused(tmp_path):
 def test_editing_a_scene_changes_the_reference_every_entry_point_uses(tmp_path, monkeypatch):
     """reference.py, compare.py, the study and bench_adaptive all ask reference_for; after an edit of
     the scene file each gets a new, freshly made reference (twin: a cached jitter render)."""
-    from addon.blender.reference import reference_for
     from addon.blender.study_point import study_reference
+    from addon.core.render.reference import reference_for
     from addon.core.scenes.scene_spec import load_scene
     from addon.core.scenes.twins import TwinEvaluator
 

@@ -45,8 +45,8 @@ def test_the_interval_contains_the_rmse_and_is_the_t_interval_of_the_mses(mses):
 
 
 def test_first_to_reach_picks_the_fastest_row_that_reaches_and_lists_every_scene():
-    """Pinned: on edge both rows reach 0.01 and the cheaper one (jitter at 64 spp, 0.5 s against halton's 2 s) wins (a mutation picking the slowest fails);
-    zone_plate has no row below the target and still gets its line."""
+    """Pinned: on edge both rows reach 0.01 and the cheaper one (jitter at 64 spp, 0.5 s against halton's 2 s) wins
+    (a mutation picking the slowest fails); zone_plate has no row below the target and still gets its line."""
     from addon.core.study.sweep import first_to_reach
 
     records = []
@@ -109,7 +109,7 @@ def test_ties_verdicts_and_the_cap_are_said(tmp_path):
 @settings(max_examples=30, deadline=None)
 @given(st.floats(0.05, 3.0), st.floats(0.05, 3.0), st.integers(2, 30))
 def test_more_seeds_grows_until_the_precision_and_never_past_the_cap(spread, goal, cap):
-    from addon.core.study.statistics import mse_interval, more_seeds
+    from addon.core.study.statistics import more_seeds, mse_interval
 
     rng = np.random.default_rng(0)
     mses = list(np.exp(spread * rng.standard_normal(4)))

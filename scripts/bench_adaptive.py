@@ -9,8 +9,8 @@ import _cli
 
 
 def compare(scene: str, spp: int, seed: int = 0) -> dict:
-    from addon.blender.reference import reference_for
     from addon.core.refine.adaptive import compare_with_uniform
+    from addon.core.render.reference import reference_for
     from addon.core.scenes.scene_spec import load_scene
     from addon.core.scenes.twins import TwinEvaluator
 

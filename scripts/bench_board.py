@@ -32,7 +32,7 @@ def main(args) -> int:
     from PIL import Image
 
     from addon.blender.board import _render_png, build_board, export_board
-    from addon.blender.reference import reference_for
+    from addon.core.render.reference import reference_for
     from addon.core.render.run_folder import claim_folder
     from addon.core.scenes.scene_spec import load_scene
     from addon.core.scenes.twins import TwinEvaluator

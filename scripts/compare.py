@@ -27,7 +27,7 @@ def _bar(total: int, quiet: bool, scene: str = ""):
 
 def make_reference(spec, evaluator, out, reference_spp):
     """The one reference_for of the add-on, written into the results folder."""
-    from addon.blender.reference import reference_for
+    from addon.core.render.reference import reference_for
     from addon.core.study.comparison import write_reference
 
     image, how = reference_for(spec, evaluator, spp=reference_spp)

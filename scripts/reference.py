@@ -23,7 +23,7 @@ def main(args) -> int:
         spec.resolution = _cli.parse_resolution(args.resolution)
     _cli.check_int(args.spp, "--spp", 1, MAX_SPP)
     out = _cli.out_file(args.out, (".exr",))
-    from addon.blender.reference import reference_for
+    from addon.core.render.reference import reference_for
 
     if args.evaluator == "twin":
         from addon.core.scenes.twins import TwinEvaluator

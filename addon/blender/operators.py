@@ -160,9 +160,9 @@ class SAMPLING_OT_render_comparison(JobOperator, bpy.types.Operator):
         return self._run(spec, methods, spps, output_folder(s, f"compare_{spec.name}"), s)
 
     def _run(self, spec, methods, spps, out, s):
+        from ..core.render.reference import reference_for
         from ..core.study.comparison import run_comparison, write_reference
         from .evaluator import CyclesEvaluator
-        from .reference import reference_for
         from .scene_builder import scratch_scene
 
         with scratch_scene(spec) as scene, CyclesEvaluator(scene) as ev:  # no scene left behind

@@ -18,7 +18,7 @@ _REFERENCES: dict = {}  # per process: (identity key) -> image; the disk cache i
 def study_reference(spec, evaluator) -> np.ndarray:
     """The study's reference: the one reference_for of the add-on (keyed by the scene's content)."""
     from ..core.common.cache import identity_key
-    from .reference import reference_for, reference_identity
+    from ..core.render.reference import reference_for, reference_identity
 
     key = identity_key(reference_identity(spec, evaluator))
     if key not in _REFERENCES:

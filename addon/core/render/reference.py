@@ -20,11 +20,11 @@ from pathlib import Path
 
 import numpy as np
 
-from ..core.common.cache import cache_dir as shared_cache_dir
-from ..core.common.cache import identity_key, read_entry, write_entry
-from ..core.render.exr_io import read_exr, write_exr
-from ..core.render.render_job import MAX_SPP, evaluator_identity
-from ..core.scenes.scene_spec import content_hash
+from ..common.cache import cache_dir as shared_cache_dir
+from ..common.cache import identity_key, read_entry, write_entry
+from ..scenes.scene_spec import content_hash
+from .exr_io import read_exr, write_exr
+from .render_job import MAX_SPP, evaluator_identity
 
 REFERENCE_SEED = 7919
 REFERENCE_SPP = 4096
@@ -72,7 +72,7 @@ def reference_for(scene, evaluator, *, spp: int = REFERENCE_SPP, seed: int = REF
         # Its own seed: a native K-spp render at seed 0 must not share its samples with the reference.
         image = evaluator.render_native(spp, "BOX", 1.0, seed=seed, frame=identity["frame"])
     else:
-        from ..core.render.render_job import RenderSpec, finish, run_render
+        from .render_job import RenderSpec, finish, run_render
 
         run = RenderSpec(scene=scene.source or scene.name, method="jitter" if kind == "twin_jitter" else "random",
                          spp=spp, mode="shift", seed=seed, width=evaluator.width, height=evaluator.height,
