@@ -51,8 +51,10 @@ def check_args(args, pairs=None) -> list[str]:
     check_plan(methods if pairs is None else sorted({m for m, _ in pairs}),
                spps if pairs is None else sorted({k for _, k in pairs}))
     native = [m for m in (methods if pairs is None else [m for m, _ in pairs]) if native_pattern(m)[0]]
-    if native and args.evaluator != "cycles":  # refused before the reference is made: nothing is written
-        raise _cli.UsageError(f"--methods: {native[0]} is Cycles' own sampler; it needs --evaluator cycles")
+    if native:  # refused before the reference is made: nothing is written
+        from addon.blender.evaluators import require
+
+        _cli.named("--methods", require, args.evaluator, {"native"}, f"the column {native[0]}")
     _cli.check_int(args.reference_spp, "--reference-spp", 1, MAX_SPP)
     check_seed(args.seed)
     time_repeats()  # SAMPLING_LAB_TIME_REPEATS, checked before any render
@@ -140,17 +142,9 @@ def run_scene(args, pairs=None):
     methods = _cli.parse_list(args.methods, "--methods")
     spps = _cli.parse_int_list(args.spp, "--spp")
     out = _cli.out_dir(args.out)
-    if args.evaluator == "twin":
-        from addon.core.scenes.twins import TwinEvaluator
+    from addon.blender.evaluators import open_evaluator
 
-        evaluator = TwinEvaluator(spec)
-        scene = None
-    else:
-        from addon.blender.evaluator import CyclesEvaluator
-        from addon.blender.scene_builder import build_scene
-
-        scene = build_scene(spec)
-        evaluator = CyclesEvaluator(scene)
+    evaluator, scene = open_evaluator(args.evaluator, spec)
     from addon.core.study.sweep import time_repeats
 
     records = []

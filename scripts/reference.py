@@ -23,19 +23,12 @@ def main(args) -> int:
         spec.resolution = _cli.parse_resolution(args.resolution)
     _cli.check_int(args.spp, "--spp", 1, MAX_SPP)
     out = _cli.out_file(args.out, (".exr",))
+    from addon.blender.evaluators import open_evaluator
     from addon.core.render.reference import reference_for
 
-    if args.evaluator == "twin":
-        from addon.core.scenes.twins import TwinEvaluator
-
-        with TwinEvaluator(spec) as ev:
-            image, how = reference_for(spec, ev, spp=args.spp)
-    else:
-        from addon.blender.evaluator import CyclesEvaluator
-        from addon.blender.scene_builder import build_scene
-
-        with CyclesEvaluator(build_scene(spec)) as ev:
-            image, how = reference_for(spec, ev, spp=args.spp)
+    evaluator, _ = open_evaluator(args.evaluator, spec)
+    with evaluator as ev:
+        image, how = reference_for(spec, ev, spp=args.spp)
     write_exr(out, image, {"sampling_lab_reference": json.dumps(how, default=str)})
     print(json.dumps(dict(how, out=str(out)), default=str))
     return 0

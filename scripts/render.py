@@ -54,7 +54,7 @@ def open_scene(args):
         return None, spec
     from addon.blender.scene_builder import build_scene
 
-    return build_scene(spec), spec
+    return build_scene(spec), spec  # the Cycles evaluator of it: make_evaluator (the one factory)
 
 
 BLEND_MAGIC = (b"BLENDER", b"\x1f\x8b", b"\x28\xb5\x2f\xfd")  # plain, gzip, zstd
@@ -70,13 +70,9 @@ def check_blend(path: str) -> None:
 
 
 def make_evaluator(args, scene, spec):
-    if args.evaluator == "twin":
-        from addon.core.scenes.twins import TwinEvaluator
+    from addon.blender.evaluators import open_evaluator
 
-        return TwinEvaluator(spec)
-    from addon.blender.evaluator import CyclesEvaluator
-
-    return CyclesEvaluator(scene)
+    return open_evaluator(args.evaluator, spec, scene)[0]
 
 
 REFINEMENT = ("adaptive", "whitted")

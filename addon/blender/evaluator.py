@@ -118,6 +118,9 @@ def _render_probe(scene) -> np.ndarray:
 class CyclesEvaluator:
     """Use as a context manager around renders of one scene; the scene is restored afterwards."""
 
+    kind = "cycles"
+    capabilities = frozenset({"passes", "points", "ids", "native", "in_camera"})  # render.contracts.CAPABILITIES
+
     def __init__(self, scene=None, *, threads: int = 0):
         self.scene = scene or bpy.context.scene
         if self.scene.camera is None:

@@ -35,16 +35,9 @@ def run_point(point: StudyPoint) -> StudyRecord:
     if point.resolution:
         spec.resolution = tuple(point.resolution)
     t0 = time.perf_counter()
-    if point.evaluator == "twin":
-        from ..core.scenes.twins import TwinEvaluator
+    from .evaluators import open_evaluator
 
-        evaluator, scene = TwinEvaluator(spec), None
-    else:
-        from .evaluator import CyclesEvaluator
-        from .scene_builder import build_scene
-
-        scene = build_scene(spec)
-        evaluator = CyclesEvaluator(scene)
+    evaluator, scene = open_evaluator(point.evaluator, spec)
     with evaluator:
         reference = study_reference(spec, evaluator)
         t1 = time.perf_counter()

@@ -18,6 +18,7 @@ import numpy as np
 
 if TYPE_CHECKING:
     from ..samplers.decorrelation import PixelPattern
+    from ..scenes.twins import TwinEvaluator
 
 
 @runtime_checkable
@@ -38,6 +39,50 @@ class InCameraEvaluator(Evaluator, Protocol):
 
     def render_pattern(self, pattern: PixelPattern, start: int, stop: int, frame: int | None = None,
                        subframe: float = 0.0) -> np.ndarray: ...
+
+
+@runtime_checkable
+class PointEvaluator(Evaluator, Protocol):
+    """An evaluator of arbitrary film positions (pixel + offset), with the ids of what each sample hit where asked:
+    adaptive refinement and Whitted need it ("points"; the ids: "ids")."""
+
+    def render_points(self, pixel_xy: np.ndarray, offsets: np.ndarray, frame: int | None = None,
+                      subframe: float = 0.0, with_ids: bool = False) -> Any: ...
+
+
+@runtime_checkable
+class NativeEvaluator(Evaluator, Protocol):
+    """An evaluator with a sampler of its own (Cycles): cycles_native / cycles_identity rows, its references."""
+
+    def render_native(self, spp: int, filter_type: str = "BOX", filter_width: float = 1.0, seed: int = 0,
+                      frame: int | None = None, pattern: str | None = None, size: tuple[int, int] | None = None,
+                      camera: str | None = None) -> np.ndarray: ...
+
+    def sampling_pattern(self, pattern: str | None) -> Any: ...
+
+
+@runtime_checkable
+class ExactEvaluator(Evaluator, Protocol):
+    """An evaluator that knows the exact box-filtered pixels of some scenes (the twin): the exact reference."""
+
+    def box_integral(self) -> np.ndarray | None: ...
+
+
+# What a request may need of its evaluator, and the Protocol that provides it. Each evaluator class declares its
+# capabilities (a class attribute), so a request is refused at the door before any evaluator is made.
+CAPABILITIES = {"passes": Evaluator, "points": PointEvaluator, "ids": PointEvaluator, "native": NativeEvaluator,
+                "in_camera": InCameraEvaluator, "box_integral": ExactEvaluator}
+NEEDS_TEXT = {"native": "Cycles' own sampler", "ids": "the object and material ids of what each sample hit",
+              "points": "arbitrary film positions", "in_camera": "positions computed in the camera",
+              "box_integral": "an exact box integral", "passes": "per-pixel positions"}
+
+
+def require(kind: str, capabilities: frozenset[str], needed: set[str], what: str) -> None:
+    """The door: ValueError naming what the request needs that evaluator `kind` lacks."""
+    missing = sorted(needed - capabilities)
+    if missing:
+        raise ValueError(f"evaluator: {what} needs {NEEDS_TEXT.get(missing[0], missing[0])}, which --evaluator {kind} "
+                         f"does not have (it has: {', '.join(sorted(capabilities))})")
 
 
 @dataclass
@@ -67,3 +112,9 @@ class RenderResult:
     @property
     def passes_done(self) -> int:
         return self.passes
+
+
+def _twin_is_what_it_declares(twin: TwinEvaluator) -> tuple[Evaluator, PointEvaluator, ExactEvaluator]:
+    """Never called: mypy checks here that the twin satisfies the Protocols of its declared capabilities (the Cycles
+    evaluator lives in the Blender layer, which has no stubs; its capabilities are checked by the tests)."""
+    return twin, twin, twin

@@ -358,6 +358,9 @@ TWIN_IDS = {"checkerboard": checkerboard_ids, "fence": fence_ids, "moire": moire
 class TwinEvaluator:
     """The evaluator interface on a numpy image function: no Blender needed."""
 
+    kind = "twin"
+    capabilities = frozenset({"passes", "points", "ids", "box_integral"})  # render.contracts.CAPABILITIES
+
     def __init__(self, spec: SceneSpec):
         if spec.kind not in TWINS:
             raise ValueError(f"scene: no analytic twin for kind {spec.kind!r}; have {', '.join(TWINS)}")
@@ -399,3 +402,4 @@ class TwinEvaluator:
     def box_integral(self) -> np.ndarray | None:
         fn = BOX_INTEGRALS.get(self.spec.kind)
         return None if fn is None else fn(self.spec)
+
