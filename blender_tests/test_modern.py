@@ -403,7 +403,8 @@ def test_study_rows_parse_and_refuse_with_one_line():
     with pytest.raises(ValueError, match="method: unknown 'zsobol'"):
         parse_row("zsobol")
     points = plan(["edge"], ["sobol_owen@zsobol", "cycles_native:BLUE_NOISE"], [16], 1, "cycles")
-    assert [p.method for p in points] == ["sobol_owen@zsobol", "cycles_native:BLUE_NOISE", "cycles_native"]
+    assert [p.method for p in points] == ["sobol_owen@zsobol", "cycles_native:BLUE_NOISE", "cycles_native",
+                                          "cycles_identity"]
 
 
 def test_small_study_records_error_spectra_and_orders_rmse(tmp_path):
@@ -423,7 +424,8 @@ def test_small_study_records_error_spectra_and_orders_rmse(tmp_path):
         assert 0 < r["error_low_fraction"] < 1 and r["error_blueness"] > 0
         assert abs(r["error_low_fraction_white"] - np.pi / 16) < 0.02
     summary = (tmp_path / "summary.md").read_text()
-    assert "Order of RMSE at 16 spp" in summary and "| edge | 5 |" in summary
+    assert "Order of expected RMSE at 16 spp" in summary
+    assert summary.count("| = (one draw) |") >= 4 * 3  # --seeds 1: no row is separated from the one above it
     assert "| Ahmed & Wonka 2020: ... and a blue error spectrum (sobol_owen@zsobol / sobol_owen, error_blueness) " \
            "| edge | 16 |" in summary
     bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), "--scenes", "edge", "--methods",

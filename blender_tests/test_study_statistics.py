@@ -161,3 +161,32 @@ def test_the_recorded_mode_is_the_rendered_mode_for_every_method_with_a_default_
         assert record.rmse == pytest.approx(float(np.sqrt(np.mean((final.image - reference) ** 2))), rel=1e-12)
     (asked,) = plan(["edge"], ["sobol_owen"], [16], 1, "twin", mode="shift")
     assert asked.mode == "shift"  # a mode asked is the mode rendered
+
+
+def test_cycles_own_sampler_through_the_identity_camera_is_the_same_image_on_our_route():
+    """The identity OSL camera passes Cycles' film position through: the same image as Cycles' own camera (the
+    route's floor, so our rows can be compared at equal route cost); the study records its mode and route."""
+    from addon.blender.evaluators import open_evaluator
+    from addon.blender.study_point import run_point
+    from addon.core.scenes.scene_spec import load_scene
+    from addon.core.study.sweep import StudyPoint
+
+    spec = load_scene("edge")
+    spec.resolution = (24, 16)
+    evaluator, scene = open_evaluator("cycles", spec)
+    with evaluator as ev:
+        native = ev.render_native(16, "BOX", 1.0, seed=3)
+        identity = ev.render_native(16, "BOX", 1.0, seed=3, camera="identity")
+        other = ev.render_native(16, "BOX", 1.0, seed=4, camera="identity")
+        ev.render_native(64, "BOX", 1.0, seed=5)  # with persistent data, blue noise kept a 64-spp table
+        again = ev.render_native(16, "BOX", 1.0, seed=3)
+    assert np.array_equal(native, identity) and not np.array_equal(identity, other)
+    assert np.array_equal(native, again)  # same seed, same bits, whatever was rendered before
+    import bpy
+
+    bpy.data.scenes.remove(scene)
+    records = {row: run_point(StudyPoint("edge", row, 16, 0, "cycles", "native", (24, 16), timed=False))
+               for row in ("cycles_native", "cycles_identity")}
+    assert records["cycles_identity"].route == "identity camera" and records["cycles_native"].route == "native"
+    assert records["cycles_identity"].rmse == records["cycles_native"].rmse
+    assert records["cycles_identity"].time_repeats == 1 and records["cycles_identity"].time_warmup is None

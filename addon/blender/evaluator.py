@@ -137,6 +137,7 @@ class CyclesEvaluator:
         self._cameras = {}
         self._sources = {}
         self._pattern_source = (None, "")
+        self._native_spp: int | None = None  # the sample count of the last native render (persistent data)
 
     # -- set-up --------------------------------------------------------------------------
     def __enter__(self):
@@ -452,10 +453,20 @@ class CyclesEvaluator:
             raise ValueError(f"camera: must be None or 'identity', got {camera!r}")
         if size is None and camera == "identity":
             size = (self.width, self.height)
-        cy = self.scene.cycles
+        cy, r = self.scene.cycles, self.scene.render
         saved = (cy.samples, cy.pixel_filter_type, cy.filter_width, cy.seed)
         cy.samples, cy.pixel_filter_type, cy.filter_width, cy.seed = spp, filter_type, filter_width, seed
+        # With persistent data Cycles keeps its blue-noise pattern (AUTOMATIC, BLUE_NOISE) sized for the largest
+        # sample count rendered so far: a 16-spp render after a 256-spp one samples elsewhere. Where the count
+        # changes, that render runs without persistent data (one re-sync), so a seed gives the same bits whatever
+        # was rendered before (BLENDER_FACTS correction; test_study_statistics).
+        fresh = self._native_spp != spp
+        self._native_spp = spp
+        if fresh:
+            r.use_persistent_data = False
         try:
             return self._render(frame) if size is None else self._render_at(*size, frame, 0.0)
         finally:
             cy.samples, cy.pixel_filter_type, cy.filter_width, cy.seed = saved
+            if fresh:
+                r.use_persistent_data = True
