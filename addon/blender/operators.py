@@ -3,14 +3,24 @@
 from __future__ import annotations
 
 import functools
+import json
 from pathlib import Path
 
 import bpy
 
 from ..core.render.contracts import Progress, RenderResult
-from ..core.samplers.registry import generate
 from .jobs import JobOperator, error_text
-from .properties import filter_name, method_params, output_dir, preset_items, scene_items, settings
+from .properties import (
+    PATTERN_SETTINGS,
+    copy_group,
+    family_items,
+    filter_name,
+    method_params,
+    output_dir,
+    preset_items,
+    scene_items,
+    settings,
+)
 
 
 def reports_errors(execute):
@@ -37,49 +47,138 @@ def output_folder(s, *parts: str) -> Path:
 MEASURE_UP_TO = 4096  # points: the discrepancies are O(n^2 d) sums, about a second at 4096 points in 2-D
 
 
+def fill_pattern_settings(props, source, only_unset: bool) -> None:
+    """Add's operator properties from a group holding the pattern settings (the scene's, an object's);
+    only_unset: those the caller did not give (a script's bpy.ops call with some of them)."""
+    for key in PATTERN_SETTINGS:
+        if only_unset and props.is_property_set(key):
+            continue
+        value = getattr(source, key)
+        if key == "params":
+            copy_group(value, props.params)
+        else:
+            setattr(props, key, tuple(value) if key == "projection" else value)
+
+
+def active_pattern(context):
+    """The active object if it is a live pattern object, else None."""
+    obj = getattr(context, "active_object", None)
+    g = getattr(obj, "sampling_lab_pattern", None) if obj is not None else None
+    return obj if g is not None and g.live else None
+
+
 class SAMPLING_OT_add_pattern(bpy.types.Operator):
-    """Add the chosen sampling pattern as a point-cloud object, with its discrepancies (shown in the panel)"""
+    """Add a sampling pattern as a live point-cloud object (edit its settings in the panel: the points follow),
+    with its discrepancies. Starts from the active pattern's settings, else the scene's; F9 adjusts it"""
 
     bl_idname = "sampling.add_pattern"
     bl_label = "Add Sampling Pattern"
     bl_options = {"REGISTER", "UNDO"}
+    # method, count, dim, seed, params, project, projection, overlay, overlay_a: added at registration
+    # (properties.pattern_annotations, the same definition as the scene's and the object's settings)
+
+    def invoke(self, context, event):
+        obj = active_pattern(context)
+        fill_pattern_settings(self.properties, obj.sampling_lab_pattern if obj else settings(context), False)
+        return self.execute(context)
+
+    def draw(self, context):
+        from .panels import draw_pattern_settings
+
+        draw_pattern_settings(self.layout, self.properties)
 
     @reports_errors
     def execute(self, context):
-        import json
+        from ..core.measures.analysis import L2_LABELS
+        from .live import add_pattern_object, store_measures
 
-        from ..core.figures import overlays
-        from ..core.measures.analysis import L2_LABELS, l2_discrepancies
-        from .pointcloud import overlay_object, pattern_object
-
-        s = settings(context)
-        pts = generate(s.method, s.count, dim=s.dim, seed=s.seed, **method_params(s))
-        whole = pts  # measured as generated, before any projection
-        name = f"{s.method} {s.count}"
-        if s.project:
-            dims = (int(s.projection[0]), int(s.projection[1]))
-            pts, name = overlays.projection(pts, dims), f"{name} dims {dims[0]},{dims[1]}"
-        boxes = None
-        if s.overlay != "NONE":
-            if pts.shape[1] != 2:
-                raise ValueError(f"overlay: boxes are drawn over a 2-D set; this one is {pts.shape[1]}-D "
-                                 "(turn on Project to 2-D)")
-            arg = "" if s.overlay == "STRATA" or s.overlay_a < 0 else str(s.overlay_a)
-            boxes = overlays.parse_overlay(f"{s.overlay.lower()}:{arg}", len(pts))
-        measured = l2_discrepancies(whole) if len(whole) <= MEASURE_UP_TO else None  # after the checks above
-        obj = pattern_object(pts, name, scene=context.scene)
+        fill_pattern_settings(self.properties, settings(context), True)  # a script's call: the scene's for the rest
+        obj, pts, whole, boxes = add_pattern_object(self.properties, context.scene)  # checks before any object
         if context.view_layer.objects.get(obj.name) is not None:
-            context.view_layer.objects.active = obj  # the panel shows the active object's discrepancies
-        if measured is None:
+            for other in context.view_layer.objects:
+                other.select_set(False)
+            obj.select_set(True)
+            context.view_layer.objects.active = obj  # the panel shows the active object's settings, discrepancies
+        if store_measures(obj, whole, MEASURE_UP_TO):
+            measured = {k: v for k, v in json.loads(obj["sampling_lab_measures"]).items() if k != "dim"}
+            self.report({"INFO"}, f"{obj.name}: " + ", ".join(f"{L2_LABELS[k]} {v:.4g}" for k, v in measured.items()))
+        else:
             self.report({"INFO"}, f"discrepancies: shown up to {MEASURE_UP_TO} points (./scripts/lab analyze "
                                   "measures any set)")
-        else:
-            obj["sampling_lab_measures"] = json.dumps({"dim": s.dim, **measured})
-            self.report({"INFO"}, f"{name}: " + ", ".join(f"{L2_LABELS[k]} {v:.4g}" for k, v in measured.items()))
         if boxes is not None:
-            hits = overlays.counts(pts, boxes)
-            overlay_object(boxes, hits, f"{name} {s.overlay.lower()}", scene=context.scene)
-            self.report({"INFO"}, f"{int((hits == 1).sum())} of {len(hits)} boxes hold exactly one point")
+            one, total = obj["sampling_lab_boxes"]
+            self.report({"INFO"}, f"{one} of {total} boxes hold exactly one point")
+        return {"FINISHED"}
+
+
+class SAMPLING_OT_regenerate_pattern(bpy.types.Operator):
+    """Regenerate the active pattern object from its settings, whatever its size (slow methods too)"""
+
+    bl_idname = "sampling.regenerate_pattern"
+    bl_label = "Regenerate Pattern"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return active_pattern(context) is not None
+
+    @reports_errors
+    def execute(self, context):
+        from .live import pattern_points, regenerate
+
+        obj = active_pattern(context)
+        pattern_points(obj.sampling_lab_pattern)  # a setting at fault: its ValueError, one report line
+        regenerate(obj, force=True)
+        self.report({"INFO"}, f"{obj.name}: {len(obj.data.points)} points")
+        return {"FINISHED"}
+
+
+class SAMPLING_OT_measure_pattern(bpy.types.Operator):
+    """Measure the active pattern's L2 discrepancies (centred, wrap-around, mixture, symmetric)"""
+
+    bl_idname = "sampling.measure_pattern"
+    bl_label = "Measure Discrepancies"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return active_pattern(context) is not None
+
+    @reports_errors
+    def execute(self, context):
+        from .live import pattern_points, store_measures
+
+        obj = active_pattern(context)
+        whole = pattern_points(obj.sampling_lab_pattern)[1]
+        if not store_measures(obj, whole, MEASURE_UP_TO):
+            raise ValueError(f"Points: discrepancies are measured up to {MEASURE_UP_TO} points here, this pattern "
+                             f"has {len(whole)} (./scripts/lab analyze measures any set)")
+        return {"FINISHED"}
+
+
+class SAMPLING_OT_add_gallery(bpy.types.Operator):
+    """Lay out every method of a family (or all) as live point clouds side by side, labelled; the gallery's
+    Points and Seed drive them all"""
+
+    bl_idname = "sampling.add_gallery"
+    bl_label = "Add Pattern Gallery"
+    bl_options = {"REGISTER", "UNDO"}
+
+    family: bpy.props.EnumProperty(name="Family", items=family_items(), default="ALL")
+    count: bpy.props.IntProperty(name="Points", default=256, min=1, max=1_000_000)
+    seed: bpy.props.IntProperty(name="Seed", default=0, min=0)
+
+    @reports_errors
+    def execute(self, context):
+        from .live import add_gallery
+
+        root = add_gallery(self.family, self.count, self.seed, context.scene)
+        if context.view_layer.objects.get(root.name) is not None:
+            context.view_layer.objects.active = root
+        refused = [o.name for o in root.children if o.sampling_lab_pattern.status]
+        self.report({"INFO"}, f"Sampling Lab: {len(root.children)} patterns in {root.name}"
+                              + (f" ({', '.join(refused)}: above their live size, see their status)" if refused
+                                 else ""))
         return {"FINISHED"}
 
 
@@ -268,5 +367,6 @@ class SAMPLING_OT_classroom_open(PresetOperator, bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (SAMPLING_OT_add_pattern, SAMPLING_OT_add_alias_scene, SAMPLING_OT_render, SAMPLING_OT_render_comparison,
+classes = (SAMPLING_OT_add_pattern, SAMPLING_OT_regenerate_pattern, SAMPLING_OT_measure_pattern,
+           SAMPLING_OT_add_gallery, SAMPLING_OT_add_alias_scene, SAMPLING_OT_render, SAMPLING_OT_render_comparison,
            SAMPLING_OT_build_board, SAMPLING_OT_export_board, SAMPLING_OT_classroom, SAMPLING_OT_classroom_open)

@@ -25,7 +25,8 @@ class SidebarPanel:
 
 
 def draw_method_params(layout, s) -> None:
-    """The chosen method's parameters; an optional one has a toggle (off: the method derives it)."""
+    """The chosen method's parameters (of any group with the pattern settings); an optional one has a toggle
+    (off: the method derives it)."""
     group = param_group(s)
     if group is None:  # registered after the add-on: shown once it is enabled again
         return
@@ -44,20 +45,44 @@ PATTERN_SETTINGS = ("method", "count", "dim", "seed")  # then the method's own p
 RENDER_SETTINGS = ("spp", "mode", "filter", "filter_radius", "output_dir")
 
 
-def draw_pattern(layout, s, obj=None) -> None:
-    """The pattern's settings, the Add button, and the discrepancies of the active pattern object (stored by
-    the operator)."""
-    col = layout.column()
+def draw_pattern_settings(layout, g) -> None:
+    """A group's pattern settings (the scene's, a pattern object's, Add's operator properties)."""
     for name in PATTERN_SETTINGS:
-        col.prop(s, name)
-    draw_method_params(col, s)
-    col.prop(s, "project")
-    if s.project:
-        col.prop(s, "projection")
-    col.prop(s, "overlay")
-    if s.overlay == "INTERVALS":
-        col.prop(s, "overlay_a")
+        layout.prop(g, name)
+    draw_method_params(layout, g)
+    layout.prop(g, "project")
+    if g.project:
+        layout.prop(g, "projection")
+    layout.prop(g, "overlay")
+    if g.overlay == "INTERVALS":
+        layout.prop(g, "overlay_a")
+
+
+def draw_pattern(layout, s, obj=None) -> None:
+    """The active pattern object's own settings (live: its points follow every edit), else the scene's for the
+    next Add; the Add button; and the active pattern's discrepancies."""
+    col = layout.column()
+    g = obj.sampling_lab_pattern if obj is not None and getattr(obj, "sampling_lab_pattern", None) is not None \
+        and obj.sampling_lab_pattern.live else None
+    if g is not None:
+        col.label(text=f"{obj.name} (live)", icon="POINTCLOUD_DATA")
+    draw_pattern_settings(col, g if g is not None else s)
+    if g is not None:
+        col.prop(g, "spectrum")
+        if g.status:
+            col.label(text=g.status, icon="ERROR")
+        row = col.row(align=True)
+        row.operator(ops.SAMPLING_OT_regenerate_pattern.bl_idname, icon="FILE_REFRESH")
+        if "sampling_lab_measures" not in obj:
+            row.operator(ops.SAMPLING_OT_measure_pattern.bl_idname)
     col.operator(ops.SAMPLING_OT_add_pattern.bl_idname, icon="POINTCLOUD_DATA")
+    col.operator(ops.SAMPLING_OT_add_gallery.bl_idname, icon="IMGDISPLAY")
+    gallery = getattr(obj, "sampling_lab_gallery", None) if obj is not None else None
+    if gallery is not None and gallery.live:
+        box = col.box()
+        box.label(text=f"{obj.name}: {gallery.family.lower()}")
+        box.prop(gallery, "count")
+        box.prop(gallery, "seed")
     stored = obj.get("sampling_lab_measures") if obj is not None else None
     if stored:
         measured = json.loads(stored)
@@ -132,8 +157,9 @@ class RENDER_PT_sampling_render(bpy.types.Panel):
 
 
 def add_menu(self, context):
-    """View3D > Add: Add Sampling Pattern."""
+    """View3D > Add: Add Sampling Pattern, Add Pattern Gallery."""
     self.layout.operator(ops.SAMPLING_OT_add_pattern.bl_idname, icon="POINTCLOUD_DATA")
+    self.layout.operator_menu_enum(ops.SAMPLING_OT_add_gallery.bl_idname, "family", icon="IMGDISPLAY")
 
 
 classes = (VIEW3D_PT_sampling_pattern, VIEW3D_PT_sampling_render, VIEW3D_PT_sampling_compare,

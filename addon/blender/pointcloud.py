@@ -51,6 +51,39 @@ def update_pattern_object(obj, points: np.ndarray, size: float = 1.0, **attrs):
     return obj
 
 
+def _radius(n: int, dim: int, size: float) -> float:
+    return size * (min(0.03, 0.25 / math.sqrt(max(n, 1))) if dim == 2 else 0.2 / max(n, 1) ** (1 / 3))
+
+
+def _set_attribute(cloud, name: str, kind: str, values: np.ndarray) -> None:
+    attr = cloud.attributes.get(name) or cloud.attributes.new(name, kind, "POINT")
+    attr.data.foreach_set("value", values)
+
+
+def set_points(obj, points: np.ndarray, size: float = 1.0):
+    """The points of a pattern object set in place: positions, index, order, radius (for the new count and
+    dimension); level and stratum reset. Another count resizes the point cloud where Blender can (5.1 on),
+    else rebuilds its data (update_pattern_object). Same object, same material."""
+    n, dim = points.shape
+    cloud = obj.data
+    if len(cloud.points) != n:
+        if not hasattr(cloud, "resize"):  # 4.5 and 5.0: no PointCloud.resize
+            update_pattern_object(obj, points, size)
+            cloud = obj.data
+        else:
+            cloud.resize(n)
+    co = np.zeros((n, 3), np.float32)
+    co[:, : min(dim, 3)] = points[:, :3] * size
+    cloud.attributes["position"].data.foreach_set("vector", co.ravel())
+    _set_attribute(cloud, "index", "INT", np.arange(n, dtype=np.int32))
+    _set_attribute(cloud, "level", "INT", np.zeros(n, np.int32))
+    _set_attribute(cloud, "stratum", "INT", np.zeros(n, np.int32))
+    _set_attribute(cloud, "order", "FLOAT", np.arange(n, dtype=np.float32) / max(1, n - 1))
+    _set_attribute(cloud, "radius", "FLOAT", np.full(n, _radius(n, dim, size), np.float32))
+    cloud.update_tag()
+    return obj
+
+
 def pattern_object(points: np.ndarray, name: str = "Pattern", *, level=None, stratum=None, size: float = 1.0,
                    scene=None):
     """A point-cloud object with attributes index, order, level, stratum; points in a unit square/cube."""
@@ -74,7 +107,7 @@ def pattern_object(points: np.ndarray, name: str = "Pattern", *, level=None, str
                                    selected_objects=[obj], selected_editable_objects=[obj], object=obj):
         bpy.ops.object.convert(target="POINTCLOUD")
     obj = bpy.data.objects[obj.name]
-    radius = size * (min(0.03, 0.25 / math.sqrt(max(n, 1))) if dim == 2 else 0.2 / max(n, 1) ** (1 / 3))
+    radius = _radius(n, dim, size)
     cloud = obj.data
     attr = cloud.attributes.get("radius") or cloud.attributes.new("radius", "FLOAT", "POINT")
     attr.data.foreach_set("value", np.full(n, radius, np.float32))

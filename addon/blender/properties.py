@@ -1,4 +1,9 @@
-"""The settings on the scene: one SamplingSettings group (scene.sampling_lab).
+"""The settings on the scene: one SamplingSettings group (scene.sampling_lab); on each pattern object its own
+PatternSettings (obj.sampling_lab_pattern), whose every edit regenerates that object's points (live.py).
+
+The pattern's settings (method, count, dim, seed, the method's parameters, projection, overlay) are one
+definition, pattern_annotations(), shared by the scene's group (the next Add), the object's group (live, with
+update callbacks) and Add Sampling Pattern's own operator properties (F9).
 
 Each method's parameters are generated from the registry's Param (kind, range, default,
 description) into a group of their own, s.params.<method>.<param>, so a new method needs no
@@ -6,6 +11,7 @@ UI code. They are generated when the add-on registers (properties.classes()), so
 added to METHODS shows after the add-on is enabled again.
 """
 
+import tempfile
 import zlib
 from pathlib import Path
 
@@ -32,11 +38,39 @@ def preset_items(self, context):
     return [(p.name, p.title, p.title) for p in PRESETS.values()]
 
 
+ADDON_PACKAGE = __package__.rsplit(".", 1)[0]  # the extension's package: its preferences' bl_idname
+DEFAULT_FOLDER = "sampling_lab"  # under the system's temporary folder when neither Output nor the preference is set
+
+
+def preferences():
+    """The add-on's preferences, or None when it is not enabled as an add-on (imported from a source tree)."""
+    addon = bpy.context.preferences.addons.get(ADDON_PACKAGE)
+    return addon.preferences if addon is not None else None
+
+
 def _default_dir() -> str:
-    try:
-        return bpy.utils.extension_path_user(__package__.rsplit(".", 1)[0], create=True)
-    except (ValueError, AttributeError):  # imported from a source tree, not as an extension
-        return str(Path(bpy.app.tempdir or "/tmp") / "sampling_lab")
+    """Where files go when the scene's Output is empty: the preference's Output, else Blender's way for renders
+    (render output defaults to the temporary folder): <system temp>/sampling_lab. Never the extension's folder
+    unless the user chose it."""
+    prefs = preferences()
+    if prefs is not None and prefs.output_dir:
+        return bpy.path.abspath(prefs.output_dir)
+    return str(Path(tempfile.gettempdir()) / DEFAULT_FOLDER)
+
+
+class SamplingLabPreferences(bpy.types.AddonPreferences):
+    """Sampling Lab's preferences: the default Output of every scene."""
+
+    bl_idname = ADDON_PACKAGE
+
+    output_dir: bpy.props.StringProperty(
+        name="Default Output", subtype="DIR_PATH", default="",
+        description="Folder for renders, results and boards when a scene's Output is empty "
+                    f"(empty: the system's temporary folder, {DEFAULT_FOLDER})")
+
+    def draw(self, context):
+        self.layout.prop(self, "output_dir")
+        self.layout.label(text=f"Files go to: {_default_dir()} (when a scene's Output is empty)")
 
 
 def ui_params(m: Method) -> list[Param]:
@@ -57,21 +91,43 @@ def _bounds(p: Param) -> dict:
     return out
 
 
+def _param_changed(self, context):
+    """A method parameter changed: regenerate the pattern object that owns it (a scene's or an operator's
+    parameters belong to no pattern object: nothing to do)."""
+    owner = self.id_data
+    if isinstance(owner, bpy.types.Object):
+        _pattern_changed(owner.sampling_lab_pattern, context)
+
+
+def _pattern_changed(self, context):
+    """A live pattern object's setting changed: its points (and overlay, spectrum) follow, in place."""
+    owner = self.id_data
+    if isinstance(owner, bpy.types.Object) and self.live:
+        from .live import regenerate
+
+        regenerate(owner)
+
+
 def param_property(p: Param):
     """The bpy property of one registry parameter: its kind, range, default and description."""
+    update = _param_changed
     if p.kind is bool:
-        return bpy.props.BoolProperty(name=label(p), default=bool(p.default), description=p.description)
+        return bpy.props.BoolProperty(name=label(p), default=bool(p.default), description=p.description,
+                                      update=update)
     if p.kind is str:  # one of p.choices
         items = [(c, c.replace("_", " ").title(), f"{label(p)}: {c}") for c in p.choices]
-        return bpy.props.EnumProperty(name=label(p), items=items, default=p.default, description=p.description)
+        return bpy.props.EnumProperty(name=label(p), items=items, default=p.default, description=p.description,
+                                      update=update)
     bounds = _bounds(p)
     if p.default is not None:
         default = p.kind(p.default)
     else:  # optional ("derived" when None): the value shown once the user sets it
         default = bounds.get("min", p.kind(0))
     if p.kind is int:
-        return bpy.props.IntProperty(name=label(p), default=default, description=p.description, **bounds)
-    return bpy.props.FloatProperty(name=label(p), default=default, description=p.description, **bounds)
+        return bpy.props.IntProperty(name=label(p), default=default, description=p.description, update=update,
+                                     **bounds)
+    return bpy.props.FloatProperty(name=label(p), default=default, description=p.description, update=update,
+                                   **bounds)
 
 
 def use_name(p: Param) -> str:
@@ -85,7 +141,7 @@ def _param_group(m: Method) -> type:
         annotations[p.name] = param_property(p)
         if p.optional:
             annotations[use_name(p)] = bpy.props.BoolProperty(
-                name=f"Set {label(p)}", default=False, description=f"Off: {p.description}")
+                name=f"Set {label(p)}", default=False, description=f"Off: {p.description}", update=_param_changed)
     return type(f"SAMPLING_PG_params_{m.name}", (bpy.types.PropertyGroup,),
                 {"__annotations__": annotations, "__module__": __name__, "__doc__": f"Parameters of {m.label}"})
 
@@ -101,25 +157,82 @@ def method_items() -> list[tuple[str, str, str, int]]:
     return items
 
 
-class SamplingSettings(bpy.types.PropertyGroup):
-    """Sampling Lab's settings; `method` and `params` are added from the registry by classes()."""
+PATTERN_SETTINGS = ("method", "count", "dim", "seed", "params", "project", "projection", "overlay", "overlay_a")
 
-    count: bpy.props.IntProperty(name="Points", default=64, min=1, max=1_000_000,
-                                 description="Number of points of the pattern")
-    dim: bpy.props.IntProperty(name="Dimensions", default=2, min=1, max=10)
-    projection: bpy.props.IntVectorProperty(name="Show Dimensions", size=2, default=(0, 1), min=0, max=9,
-                                            description="The two dimensions (0-based) a d-D set is shown in "
-                                                        "when Project is on")
-    project: bpy.props.BoolProperty(name="Project to 2-D", default=False,
-                                    description="Show the projection onto Show Dimensions instead of the "
-                                                "first three dimensions")
-    overlay: bpy.props.EnumProperty(name="Overlay", default="NONE", items=[
-        ("NONE", "None", "No boxes"),
-        ("INTERVALS", "Elementary Intervals", "The 2^-a x 2^-(m-a) boxes of a (0,m,2)-net of n = 2^m points"),
-        ("STRATA", "Strata", "The sqrt(n) x sqrt(n) strata of a jittered grid")])
-    overlay_a: bpy.props.IntProperty(name="Interval Shape a", default=-1, min=-1, max=16,
-                                     description="Boxes 2^-a wide and 2^-(m-a) high (-1: a = m // 2)")
-    seed: bpy.props.IntProperty(name="Seed", default=0, min=0)
+
+def pattern_annotations(update=None, method_params_type=None) -> dict:
+    """The pattern's settings as bpy properties, one definition for the scene's group, a pattern object's
+    group (update: its regeneration) and Add Sampling Pattern's operator properties. `method` and `params` come
+    from the registry (method_params_type: the generated group of every method's parameters)."""
+    kw = {"update": update} if update is not None else {}
+    out = {
+        "count": bpy.props.IntProperty(name="Points", default=64, min=1, max=1_000_000,
+                                       description="Number of points of the pattern", **kw),
+        "dim": bpy.props.IntProperty(name="Dimensions", default=2, min=1, max=10, **kw),
+        "seed": bpy.props.IntProperty(name="Seed", default=0, min=0, **kw),
+        "projection": bpy.props.IntVectorProperty(name="Show Dimensions", size=2, default=(0, 1), min=0, max=9,
+                                                  description="The two dimensions (0-based) a d-D set is shown in "
+                                                              "when Project is on", **kw),
+        "project": bpy.props.BoolProperty(name="Project to 2-D", default=False,
+                                          description="Show the projection onto Show Dimensions instead of the "
+                                                      "first three dimensions", **kw),
+        "overlay": bpy.props.EnumProperty(name="Overlay", default="NONE", items=[
+            ("NONE", "None", "No boxes"),
+            ("INTERVALS", "Elementary Intervals", "The 2^-a x 2^-(m-a) boxes of a (0,m,2)-net of n = 2^m points"),
+            ("STRATA", "Strata", "The sqrt(n) x sqrt(n) strata of a jittered grid")], **kw),
+        "overlay_a": bpy.props.IntProperty(name="Interval Shape a", default=-1, min=-1, max=16,
+                                           description="Boxes 2^-a wide and 2^-(m-a) high (-1: a = m // 2)", **kw),
+    }
+    if method_params_type is not None:
+        out["method"] = bpy.props.EnumProperty(name="Method", items=method_items(), default=next(iter(METHODS)),
+                                               description="Sampling method", **kw)
+        out["params"] = bpy.props.PointerProperty(type=method_params_type)
+    return out
+
+
+class PatternSettings(bpy.types.PropertyGroup):
+    """A pattern object's own settings (obj.sampling_lab_pattern): every edit regenerates its points in place.
+    The pattern settings are added by classes(); `live` marks an object the add-on made (and keeps live)."""
+
+    live: bpy.props.BoolProperty(name="Live", default=False,
+                                 description="Regenerate the points when a setting changes")
+    spectrum: bpy.props.BoolProperty(name="Show Spectrum", default=False, update=_pattern_changed,
+                                     description="Keep the pattern's periodogram as an image (updated with the "
+                                                 "points, shown in an Image Editor)")
+    status: bpy.props.StringProperty(name="Status", default="",
+                                     description="Why the last edit was not applied (empty when it was)")
+    overlay_object: bpy.props.PointerProperty(name="Overlay Object", type=bpy.types.Object)
+
+
+def _gallery_changed(self, context):
+    from .live import gallery_changed
+
+    gallery_changed(self, context)
+
+
+def family_items(self=None, context=None):
+    families = sorted({m.family for m in METHODS.values()})
+    return [("ALL", "All", "Every method"),
+            *((f, f.replace("-", " ").title(), f"The {f} methods") for f in families)]
+
+
+_FAMILY_ITEMS = family_items()  # kept alive: Blender holds the strings of an enum's items
+
+
+class GallerySettings(bpy.types.PropertyGroup):
+    """A gallery's settings (on its empty, obj.sampling_lab_gallery): its count and seed drive every member."""
+
+    live: bpy.props.BoolProperty(name="Live", default=False)
+    family: bpy.props.EnumProperty(name="Family", items=_FAMILY_ITEMS, default="ALL",
+                                   description="The methods shown: one family of the registry, or all")
+    count: bpy.props.IntProperty(name="Points", default=256, min=1, max=1_000_000, update=_gallery_changed,
+                                 description="Points of every pattern (each method's nearest allowed count)")
+    seed: bpy.props.IntProperty(name="Seed", default=0, min=0, update=_gallery_changed)
+
+
+class SamplingSettings(bpy.types.PropertyGroup):
+    """Sampling Lab's settings; the pattern's (method, count, ..., params) are added by classes()."""
+
     spp: bpy.props.IntProperty(name="Samples per Pixel", default=16, min=1, max=65536)
     mode: bpy.props.EnumProperty(name="Decorrelation", items=_MODE_ITEMS, default="shift")
     filter: bpy.props.EnumProperty(name="Filter", items=_FILTER_ITEMS, default="box")
@@ -146,10 +259,46 @@ def classes() -> tuple:
     params = type("SAMPLING_PG_method_params", (bpy.types.PropertyGroup,), {
         "__annotations__": {name: bpy.props.PointerProperty(type=g) for name, g in groups.items()},
         "__module__": __name__, "__doc__": "Every method's parameters"})
-    SamplingSettings.__annotations__["method"] = bpy.props.EnumProperty(
-        name="Method", items=method_items(), default=next(iter(METHODS)), description="Sampling method")
-    SamplingSettings.__annotations__["params"] = bpy.props.PointerProperty(type=params)
-    return (*groups.values(), params, SamplingSettings)
+    global METHOD_PARAMS_TYPE
+    METHOD_PARAMS_TYPE = params
+    SamplingSettings.__annotations__.update(pattern_annotations(method_params_type=params))
+    PatternSettings.__annotations__.update(pattern_annotations(_pattern_changed, params))
+    return (*groups.values(), params, SamplingSettings, PatternSettings, GallerySettings, SamplingLabPreferences)
+
+
+METHOD_PARAMS_TYPE = None  # the generated group of every method's parameters (classes() makes it)
+
+
+def copy_group(source, target) -> None:
+    """Copy a property group's values (nested groups too) onto another of the same type; read-only and
+    pointer-to-ID properties are left alone."""
+    have = target.bl_rna.properties
+    for prop in source.bl_rna.properties:
+        key = prop.identifier
+        if key == "rna_type" or key not in have:
+            continue
+        if prop.type == "POINTER":
+            sub = getattr(source, key)
+            if isinstance(sub, bpy.types.PropertyGroup):
+                copy_group(sub, getattr(target, key))
+            continue
+        if prop.is_readonly:
+            continue
+        value = getattr(source, key)
+        if getattr(prop, "is_array", False):
+            value = tuple(value)
+        try:
+            setattr(target, key, value)
+        except (TypeError, ValueError):  # a dynamic enum whose item is gone: keep the target's
+            pass
+
+
+def copy_settings(source_scene, target_scene) -> None:
+    """The Sampling Lab settings of one scene onto another (a scene the add-on creates follows the user's)."""
+    source = getattr(source_scene, "sampling_lab", None)
+    target = getattr(target_scene, "sampling_lab", None)
+    if source is not None and target is not None and source_scene != target_scene:
+        copy_group(source, target)
 
 
 def settings(context) -> SamplingSettings:

@@ -1,0 +1,125 @@
+"""Blender as the lab bench (issue 28): live pattern objects, F9, undo, settings that follow, the modal
+classroom preset, the spectrum inside Blender, results in view, the pattern gallery. Through the installed zip."""
+
+import importlib
+import json
+
+import numpy as np
+import pytest
+
+
+@pytest.fixture
+def lab(installed_addon, fresh_blender, tmp_path):
+    bpy = fresh_blender
+    bpy.context.scene.sampling_lab.output_dir = str(tmp_path)
+    return bpy, bpy.context.scene.sampling_lab, tmp_path
+
+
+def _module(installed_addon, name):
+    return importlib.import_module(f"{installed_addon.__name__}.{name}")
+
+
+def _positions(obj):
+    co = np.zeros(len(obj.data.points) * 3, np.float32)
+    obj.data.attributes["position"].data.foreach_get("vector", co)
+    return co.reshape(-1, 3)
+
+
+def _pattern(bpy, s, **settings):
+    for key, value in settings.items():
+        setattr(s, key, value)
+    assert bpy.ops.sampling.add_pattern() == {"FINISHED"}
+    return bpy.context.view_layer.objects.active
+
+
+def test_editing_a_pattern_object_regenerates_it_in_place(lab):
+    """Every setting of obj.sampling_lab_pattern (method, count, dim, seed, a method parameter, projection)
+    regenerates the same object's points, as the registry makes them: no new object."""
+    from addon.core.samplers.registry import generate
+
+    bpy, s, _ = lab
+    obj = _pattern(bpy, s, method="halton", count=64)
+    g = obj.sampling_lab_pattern
+    assert g.live and (g.method, g.count) == ("halton", 64)
+    objects = set(bpy.data.objects)
+    g.count = 100
+    assert len(obj.data.points) == 100
+    np.testing.assert_array_equal(_positions(obj)[:, :2], generate("halton", 100).astype(np.float32))
+    g.method = "sobol"
+    g.seed = 5
+    np.testing.assert_array_equal(_positions(obj)[:, :2], generate("sobol", 100, seed=5).astype(np.float32))
+    g.params.sobol.randomize = "owen"
+    np.testing.assert_array_equal(_positions(obj)[:, :2],
+                                  generate("sobol", 100, seed=5, randomize="owen").astype(np.float32))
+    g.dim = 4
+    g.projection = (3, 1)
+    g.project = True
+    np.testing.assert_array_equal(_positions(obj)[:, :2],
+                                  generate("sobol", 100, dim=4, seed=5, randomize="owen")[:, [3, 1]].astype(np.float32))
+    assert set(bpy.data.objects) == objects and bpy.data.objects[obj.name] == obj
+    stored = json.loads(obj["sampling_lab_measures"])  # small: measured live, of the 4-D set as generated
+    assert stored["dim"] == 4
+
+
+def test_a_slow_method_above_its_live_size_is_refused_with_a_message(lab, installed_addon):
+    """Best candidate searches: an edit above its live size leaves the points as they were and says why (the
+    limit from the registry's properties); Regenerate Pattern computes it on demand; a count the method does
+    not allow is refused the same way, naming the rule."""
+    bpy, s, _ = lab
+    live = _module(installed_addon, "blender.live")
+    registry = _module(installed_addon, "core.samplers.registry")
+    limit = live.live_limit(registry.METHODS["best_candidate"], {})
+    assert limit is not None and live.live_limit(registry.METHODS["halton"], {}) is None
+    obj = _pattern(bpy, s, method="best_candidate", count=64, seed=7)
+    g = obj.sampling_lab_pattern
+    before = _positions(obj)
+    g.count = limit + 1
+    assert len(obj.data.points) == 64 and np.array_equal(_positions(obj), before)
+    assert f"live up to {limit} points" in g.status and "Regenerate Pattern" in g.status
+    g.count = 80  # back under the limit: applied, the message gone
+    assert len(obj.data.points) == 80 and g.status == ""
+    g.method = "jitter"  # 80 is no square: refused, named
+    assert len(obj.data.points) == 80 and g.status.startswith("n: jitter in 2-D needs n = K^2")
+    g.count = 81
+    assert len(obj.data.points) == 81 and g.status == ""
+    with bpy.context.temp_override(active_object=obj):
+        g.live = False
+        g.method, g.count = "korobov", 4096  # searched a: above its live size
+        g.live = True
+        assert bpy.ops.sampling.regenerate_pattern() == {"FINISHED"}
+    assert len(obj.data.points) == 4096 and g.status == ""
+
+
+def test_the_overlay_follows_the_pattern_and_the_panel_edits_the_active_object(lab, installed_addon):
+    """The overlay is a child of its pattern, rebuilt with it (one at a time); the Pattern panel draws the
+    active pattern object's own settings, its status and discrepancies."""
+    from types import SimpleNamespace
+
+    from conftest import RecordingLayout
+
+    bpy, s, _ = lab
+    obj = _pattern(bpy, s, method="sobol_owen", count=64, overlay="INTERVALS")
+    g = obj.sampling_lab_pattern
+    first = g.overlay_object
+    assert first is not None and first.parent == obj and len(first.data.polygons) == 64
+    g.count = 256
+    boxes = g.overlay_object
+    assert boxes.parent == obj and len(boxes.data.polygons) == 256
+    assert [o for o in bpy.data.objects if o.type == "MESH"] == [boxes]
+    counts = np.zeros(256, np.int32)
+    boxes.data.attributes["count"].data.foreach_get("value", counts)
+    assert (counts == 1).all()
+    g.overlay = "NONE"
+    assert g.overlay_object is None and not [o for o in bpy.data.objects if o.type == "MESH"]
+    panels = _module(installed_addon, "blender.panels")
+    drawn: list = []
+    s.method = "random"  # the scene's settings (the next Add) differ from the object's
+    panels.VIEW3D_PT_sampling_pattern.draw(SimpleNamespace(layout=RecordingLayout(drawn)), bpy.context)
+    assert f"{obj.name} (live)" in drawn and "spectrum" in drawn and "shuffle" in drawn  # sobol_owen's parameter
+    assert "sampling.regenerate_pattern" in drawn and f"{obj.name} (2-D): discrepancies" in drawn
+    g.count = 99  # sobol_owen allows any n
+    g.method = "jitter"  # 99 is no square: refused; the panel says why
+    drawn.clear()
+    panels.VIEW3D_PT_sampling_pattern.draw(SimpleNamespace(layout=RecordingLayout(drawn)), bpy.context)
+    assert "n: jitter in 2-D needs n = K^2 (e.g. 81, 100, 121), got 99" in drawn
+    assert len(obj.data.points) == 99
