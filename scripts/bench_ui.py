@@ -1,6 +1,6 @@
 """Live pattern objects: the time an edit takes to regenerate a pattern object at about 4096 points, for every
 method that regenerates live at that size, against the bare core generation in the same run; prints JSON.
-Slow methods (live.LIVE_LIMITS) are timed at their live limit and reported apart.
+Slow methods (live.LIVE_LIMITS) are timed at n or their live limit, whichever is smaller, and reported apart.
 
 Each edit is a new seed on obj.sampling_lab_pattern (the update callback: generation, the point cloud's
 attributes, overlay, measures where small); with --spectrum also the periodogram image. Median of --repeat
@@ -69,7 +69,7 @@ def main(args) -> int:
             if args.spectrum:
                 g.spectrum = True
                 row["live_spectrum_ms"] = _median_ms(lambda seed: edit(seed + 100), repeat)
-            if limit is not None and n < nearest_n(name, n_asked, 2):
+            if limit is not None:  # a slow method (its live limit from its registry properties): apart
                 slow[name] = {"live_limit": limit, **row}
             else:
                 rows[name] = row
