@@ -123,3 +123,44 @@ def test_the_overlay_follows_the_pattern_and_the_panel_edits_the_active_object(l
     panels.VIEW3D_PT_sampling_pattern.draw(SimpleNamespace(layout=RecordingLayout(drawn)), bpy.context)
     assert "n: jitter in 2-D needs n = K^2 (e.g. 81, 100, 121), got 99" in drawn
     assert len(obj.data.points) == 99
+
+
+def test_add_pattern_has_its_own_properties_for_adjust_last_operation(lab):
+    """F9: Add Sampling Pattern's own properties are the pattern settings (the method's parameters too),
+    initialised from the scene's when invoked; run again with one changed (what Adjust Last Operation does)
+    it makes that pattern, the rest as before."""
+    from addon.core.samplers.registry import generate
+
+    bpy, s, _ = lab
+    rna = bpy.ops.sampling.add_pattern.get_rna_type().properties
+    assert {"method", "count", "dim", "seed", "params", "project", "projection", "overlay"} <= set(rna.keys())
+    s.method, s.count, s.seed = "halton", 100, 3
+    s.params.halton.scramble = True
+    assert bpy.ops.sampling.add_pattern("INVOKE_DEFAULT") == {"FINISHED"}
+    first = bpy.context.view_layer.objects.active
+    g = first.sampling_lab_pattern
+    assert (g.method, g.count, g.seed, g.params.halton.scramble) == ("halton", 100, 3, True)
+    np.testing.assert_array_equal(_positions(first)[:, :2],
+                                  generate("halton", 100, seed=3, scramble=True).astype(np.float32))
+    # Adjust Last Operation: the same call with the count changed
+    assert bpy.ops.sampling.add_pattern(method="halton", count=50, seed=3, params={"halton": {"scramble": True}}) \
+        == {"FINISHED"}
+    second = bpy.context.view_layer.objects.active
+    g2 = second.sampling_lab_pattern
+    assert second != first and (g2.count, g2.seed, g2.params.halton.scramble) == (50, 3, True)
+    np.testing.assert_array_equal(_positions(second)[:, :2],
+                                  generate("halton", 50, seed=3, scramble=True).astype(np.float32))
+    s.seed = 9  # a script's call with some settings: the scene's for the others
+    assert bpy.ops.sampling.add_pattern(method="jitter", count=49) == {"FINISHED"}
+    g3 = bpy.context.view_layer.objects.active.sampling_lab_pattern
+    assert (g3.method, g3.count, g3.seed) == ("jitter", 49, 9)
+
+
+def test_every_operator_that_changes_data_can_be_undone(installed_addon):
+    import bpy
+
+    operators = _module(installed_addon, "blender.operators")
+    read_only = {"sampling.export_board"}  # writes files (board.png, board.blend), no Blender data
+    for cls in operators.classes:
+        if cls.bl_idname not in read_only:
+            assert "UNDO" in getattr(bpy.types, cls.__name__).bl_options, cls.bl_idname

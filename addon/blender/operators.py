@@ -76,10 +76,12 @@ class SAMPLING_OT_add_pattern(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
     # method, count, dim, seed, params, project, projection, overlay, overlay_a: added at registration
     # (properties.pattern_annotations, the same definition as the scene's and the object's settings)
+    filled: bpy.props.BoolProperty(default=False, options={"HIDDEN"})  # invoke set them all (F9 re-runs with them)
 
     def invoke(self, context, event):
         obj = active_pattern(context)
         fill_pattern_settings(self.properties, obj.sampling_lab_pattern if obj else settings(context), False)
+        self.filled = True
         return self.execute(context)
 
     def draw(self, context):
@@ -92,7 +94,8 @@ class SAMPLING_OT_add_pattern(bpy.types.Operator):
         from ..core.measures.analysis import L2_LABELS
         from .live import add_pattern_object, store_measures
 
-        fill_pattern_settings(self.properties, settings(context), True)  # a script's call: the scene's for the rest
+        if not self.filled:  # a script's call: the scene's settings for those it did not give
+            fill_pattern_settings(self.properties, settings(context), True)
         obj, pts, whole, boxes = add_pattern_object(self.properties, context.scene)  # checks before any object
         if context.view_layer.objects.get(obj.name) is not None:
             for other in context.view_layer.objects:
@@ -187,6 +190,7 @@ class SAMPLING_OT_add_alias_scene(bpy.types.Operator):
 
     bl_idname = "sampling.add_alias_scene"
     bl_label = "Add Alias Scene"
+    bl_options = {"REGISTER", "UNDO"}
 
     scene_name: bpy.props.EnumProperty(name="Scene", items=scene_items)
 
@@ -205,6 +209,7 @@ class SAMPLING_OT_render(JobOperator, bpy.types.Operator):
 
     bl_idname = "sampling.render"
     bl_label = "Render with Pattern"
+    bl_options = {"UNDO"}
 
     def make_job(self, context):
         from ..core.render.render_job import RenderSpec, run_identity
@@ -243,6 +248,7 @@ class SAMPLING_OT_render_comparison(JobOperator, bpy.types.Operator):
 
     bl_idname = "sampling.render_comparison"
     bl_label = "Render Comparison"
+    bl_options = {"UNDO"}
 
     def make_job(self, context):
         from ..core.scenes.scene_spec import load_scene
@@ -286,6 +292,7 @@ class SAMPLING_OT_build_board(bpy.types.Operator):
 
     bl_idname = "sampling.build_board"
     bl_label = "Build Board"
+    bl_options = {"REGISTER", "UNDO"}
 
     directory: bpy.props.StringProperty(name="Results Folder", subtype="DIR_PATH")
 
@@ -334,6 +341,7 @@ class SAMPLING_OT_classroom(PresetOperator, bpy.types.Operator):
 
     bl_idname = "sampling.classroom"
     bl_label = "Classroom Preset"
+    bl_options = {"UNDO"}
 
     @reports_errors
     def execute(self, context):
@@ -357,6 +365,7 @@ class SAMPLING_OT_classroom_open(PresetOperator, bpy.types.Operator):
 
     bl_idname = "sampling.classroom_open"
     bl_label = "Open Classroom Scene"
+    bl_options = {"REGISTER", "UNDO"}
 
     @reports_errors
     def execute(self, context):
