@@ -110,7 +110,7 @@ def test_every_preset_opens_as_a_live_scene(installed_addon, fresh_blender):
         else:
             assert any(o.type == "POINTCLOUD" for o in scene.objects), name
     wheel = bpy.data.scenes["SamplingLab wagon_wheel"]
-    assert (wheel.frame_start, wheel.frame_end, wheel.render.fps) == (1, 48, 24)
+    assert (wheel.frame_start, wheel.frame_end, wheel.render.fps) == (1, 24, 24)  # one loop (WHEEL_LOOP)
     # Scrub: the wheel's rotation follows the timeline.
     spokes = next(o for o in wheel.objects if o.animation_data and o.animation_data.drivers)
     wheel.frame_set(10)

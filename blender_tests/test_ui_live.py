@@ -164,3 +164,86 @@ def test_every_operator_that_changes_data_can_be_undone(installed_addon):
     for cls in operators.classes:
         if cls.bl_idname not in read_only:
             assert "UNDO" in getattr(bpy.types, cls.__name__).bl_options, cls.bl_idname
+
+
+def _render(bpy, scene):
+    with bpy.context.temp_override(scene=scene):
+        return bpy.ops.sampling.render()
+
+
+def test_scenes_the_add_on_creates_take_the_current_settings(lab):
+    """The issue's steps: Output, halton, 4 spp, then Add Alias Scene (edge), then Render with Pattern in the new
+    scene: the run is halton at 4 spp in Output, and the report says where; Open Classroom Scene keeps Output
+    and puts the preset's own settings on top."""
+    bpy, s, out = lab
+    s.method, s.spp, s.seed = "halton", 4, 2
+    s.params.halton.scramble = True
+    start = bpy.context.scene
+    assert bpy.ops.sampling.add_alias_scene(scene_name="edge") == {"FINISHED"}
+    edge = next(sc for sc in bpy.data.scenes if sc.get("sampling_lab_scene") == "edge")
+    e = edge.sampling_lab
+    assert (e.output_dir, e.method, e.spp, e.seed, e.params.halton.scramble) == (str(out), "halton", 4, 2, True)
+    edge.render.resolution_x, edge.render.resolution_y = 24, 16
+    assert _render(bpy, edge) == {"FINISHED"}
+    (run,) = out.glob("SamplingLab_edge_halton_*")
+    spec = json.loads((run / "run.json").read_text())["identity"]["spec"]
+    assert (spec["method"], spec["spp"], spec["seed"]) == ("halton", 4, 2)
+    with bpy.context.temp_override(scene=start):
+        assert bpy.ops.sampling.classroom_open(preset="wagon_wheel") == {"FINISHED"}
+    wheel = bpy.data.scenes["SamplingLab wagon_wheel"]
+    w = wheel.sampling_lab
+    assert (w.output_dir, w.method, w.spp) == (str(out), "jitter", 16)
+
+
+def test_output_defaults_to_the_preference_never_the_extension_folder(lab, installed_addon, tmp_path_factory):
+    """An empty Output: the add-on preference's folder; neither set: the system's temporary folder, not the
+    extension's user folder. The render's report names the folder."""
+    import tempfile
+    from pathlib import Path
+
+    import bpy
+    from conftest import ADDON_MODULE
+
+    _, s, _ = lab
+    properties = _module(installed_addon, "blender.properties")
+    prefs = bpy.context.preferences.addons[ADDON_MODULE].preferences
+    s.output_dir = ""
+    assert properties.output_dir(s) == Path(tempfile.gettempdir()) / "sampling_lab"
+    extension_folder = Path(bpy.utils.extension_path_user(ADDON_MODULE, create=False))
+    chosen = tmp_path_factory.mktemp("preferred")
+    prefs.output_dir = str(chosen)
+    try:
+        assert properties.output_dir(s) == chosen
+        assert bpy.ops.sampling.add_alias_scene(scene_name="edge") == {"FINISHED"}
+        edge = next(sc for sc in bpy.data.scenes if sc.get("sampling_lab_scene") == "edge")
+        edge.render.resolution_x, edge.render.resolution_y = 24, 16
+        edge.sampling_lab.method, edge.sampling_lab.spp = "random", 1
+        assert _render(bpy, edge) == {"FINISHED"}
+        assert (chosen / "SamplingLab_edge_random_shift_1spp_seed0" / "run.json").is_file()
+        assert not extension_folder.exists() or not any(extension_folder.rglob("run.json"))
+    finally:
+        prefs.output_dir = ""
+
+
+def test_live_scenes_are_set_up_as_the_figure_was(lab):
+    """Modest Cycles samples (the preset's spp, not 4096), time samples the render reads, the wheel's one loop."""
+    bpy, s, out = lab
+    assert bpy.ops.sampling.classroom_open(preset="flicker") == {"FINISHED"}
+    flicker = bpy.data.scenes["SamplingLab flicker"]
+    assert flicker.cycles.samples == 1 and (flicker.frame_start, flicker.frame_end) == (1, 48)
+    assert bpy.ops.sampling.classroom_open(preset="points_halton") == {"FINISHED"}
+    points = bpy.data.scenes["SamplingLab points_halton"]
+    assert points.cycles.samples <= 16
+    cloud = next(o for o in points.objects if o.type == "POINTCLOUD")
+    assert cloud.sampling_lab_pattern.live and cloud.sampling_lab_pattern.method == "halton"
+    assert bpy.ops.sampling.classroom_open(preset="wagon_wheel") == {"FINISHED"}
+    wheel = bpy.data.scenes["SamplingLab wagon_wheel"]
+    assert (wheel.frame_start, wheel.frame_end) == (1, 24) and wheel.cycles.samples == 16
+    wheel.render.resolution_x = wheel.render.resolution_y = 8
+    w = wheel.sampling_lab
+    w.spp, w.time_samples = 1, 4  # the panel's Time Samples: kept as the scene's sampling_lab_time_samples
+    assert wheel["sampling_lab_time_samples"] == 4
+    assert _render(bpy, wheel) == {"FINISHED"}
+    (run,) = out.glob("SamplingLab_wagon_wheel_*")
+    record = json.loads((run / "run.json").read_text())
+    assert record["identity"]["spec"]["time_samples"] == 4

@@ -22,27 +22,43 @@ def mitchell_points(n: int = MITCHELL["n"]) -> np.ndarray:
     return generate(MITCHELL["method"], n, seed=MITCHELL["seed"], quality=MITCHELL["quality"])
 
 
+POINT_SCENE_SAMPLES = 16  # Cycles samples of a point-set scene (emission only: F12 needs no more)
+
+
 def open_live(name: str, context=None):
-    """Build the preset as a live scene: its alias scene with camera and timeline (frame range, fps),
-    the sampling settings of the preset in ``scene.sampling_lab`` (when the add-on is registered),
-    or for point sets a point cloud in front of an orthographic camera. It becomes the window's
-    scene when there is a window. Returns the scene."""
+    """Build the preset as a live scene set up as the figure was: its alias scene with camera and timeline
+    (the preset's frames, e.g. the wagon wheel's one 24-frame loop; fps), the current scene's Sampling Lab
+    settings (Output above all) with the preset's on top (method, spp, mode, time samples, which Render with
+    Pattern reads), Cycles at the preset's spp; or for point sets a live pattern object in front of an
+    orthographic camera. It becomes the window's scene when there is a window. Returns the scene."""
+    from .properties import copy_settings
+
     p = preset(name)
     live = p.live
+    source = getattr(context or bpy.context, "scene", None)
     if live is not None:
         from .scene_builder import build_scene
 
         scene = build_scene(load_scene(live["scene"]))
+        if source is not None:
+            copy_settings(source, scene)
         settings = getattr(scene, "sampling_lab", None)
+        time_samples = int(live.get("time_samples", 1))
         if settings is not None:
             settings.scene_name = live["scene"]
             settings.method = live["method"]
             settings.spp = live["spp"]
             settings.mode = live["mode"]
-        scene["sampling_lab_time_samples"] = int(live.get("time_samples", 1))
+            settings.time_samples = time_samples
+        scene.cycles.samples = int(live["spp"]) * time_samples  # F12 at the figure's samples, not 4096
+        scene["sampling_lab_time_samples"] = time_samples
         scene["sampling_lab_live"] = json.dumps(live)
+        if p.kind == "frames":
+            scene.frame_start, scene.frame_end = min(p.frames), max(p.frames)  # the figure's frames: one loop
     else:
         scene = _point_scene(name, p.method)
+        if source is not None:
+            copy_settings(source, scene)
     scene.name = f"SamplingLab {name}"
     scene["sampling_lab_preset"] = name
     window = getattr(context or bpy.context, "window", None)
@@ -57,8 +73,13 @@ def _point_scene(name: str, method: str | None):
     if method is None:
         reveal_scene(mitchell_points(), 48, scene)
     else:
-        pts = generate(method, nearest_n(method, 256), seed=1)  # the registry's default parameters
-        pattern_object(pts, name, scene=scene)
+        n = nearest_n(method, 256)
+        pts = generate(method, n, seed=1)  # the registry's default parameters
+        obj = pattern_object(pts, name, scene=scene)
+        g = getattr(obj, "sampling_lab_pattern", None)
+        if g is not None:  # live: edit its settings in the Pattern panel
+            g.method, g.count, g.seed = method, n, 1
+            g.live = True
     cam_data = bpy.data.cameras.new(f"{name} camera")
     cam_data.type = "ORTHO"
     cam_data.ortho_scale = 1.1
@@ -67,6 +88,7 @@ def _point_scene(name: str, method: str | None):
     scene.collection.objects.link(cam)
     scene.camera = cam
     scene.render.engine = "CYCLES"
+    scene.cycles.samples = POINT_SCENE_SAMPLES
     scene.render.resolution_x = scene.render.resolution_y = 512
     scene.frame_start, scene.frame_end = 1, 48
     return scene

@@ -13,6 +13,7 @@ from .jobs import JobOperator, error_text
 from .properties import (
     PATTERN_SETTINGS,
     copy_group,
+    copy_settings,
     family_items,
     filter_name,
     method_params,
@@ -20,6 +21,7 @@ from .properties import (
     preset_items,
     scene_items,
     settings,
+    time_samples,
 )
 
 
@@ -199,8 +201,10 @@ class SAMPLING_OT_add_alias_scene(bpy.types.Operator):
         from .scene_builder import build_scene
 
         scene = build_scene(self.scene_name)
+        copy_settings(context.scene, scene)  # the user's settings follow (Output above all)
         if context.window is not None:
             context.window.scene = scene
+        self.report({"INFO"}, f"Sampling Lab: built {scene.name}; renders go to {output_dir(scene.sampling_lab)}")
         return {"FINISHED"}
 
 
@@ -222,7 +226,7 @@ class SAMPLING_OT_render(JobOperator, bpy.types.Operator):
         params = {k: v for k, v in method_params(s).items() if v is not None}
         spec = RenderSpec(scene=scene.name, method=s.method, spp=s.spp, mode=s.mode, filter=filter_name(s),
                           radius=s.filter_radius or None, seed=s.seed, width=width, height=height,
-                          frame=scene.frame_current, params=params).validate()
+                          frame=scene.frame_current, params=params, time_samples=time_samples(scene)).validate()
         evaluator = CyclesEvaluator(scene)  # raises ValueError without a camera
         identity = run_identity(spec, evaluator)
         self._out = run_folder_for(output_folder(s), identity)  # named by the run; never another run's folder
@@ -302,6 +306,7 @@ class SAMPLING_OT_build_board(bpy.types.Operator):
 
         folder = Path(bpy.path.abspath(self.directory or str(output_dir(settings(context)))))
         scene, placements, _ = build_board(folder)
+        copy_settings(context.scene, scene)  # the user's settings follow (Output above all)
         scene["sampling_lab_results"] = str(folder)
         if context.window is not None:
             context.window.scene = scene

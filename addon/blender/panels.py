@@ -42,7 +42,7 @@ def draw_method_params(layout, s) -> None:
 
 
 PATTERN_SETTINGS = ("method", "count", "dim", "seed")  # then the method's own parameters
-RENDER_SETTINGS = ("spp", "mode", "filter", "filter_radius", "output_dir")
+RENDER_SETTINGS = ("spp", "time_samples", "mode", "filter", "filter_radius", "output_dir")
 
 
 def draw_pattern_settings(layout, g) -> None:

@@ -230,10 +230,29 @@ class GallerySettings(bpy.types.PropertyGroup):
     seed: bpy.props.IntProperty(name="Seed", default=0, min=0, update=_gallery_changed)
 
 
+def _time_samples_changed(self, context):
+    """Kept as the scene's sampling_lab_time_samples too (what a live scene stores and Render reads)."""
+    owner = self.id_data
+    if isinstance(owner, bpy.types.Scene):
+        owner[TIME_SAMPLES_KEY] = int(self.time_samples)
+
+
+TIME_SAMPLES_KEY = "sampling_lab_time_samples"
+
+
+def time_samples(scene) -> int:
+    """The time samples Render with Pattern takes: the scene's sampling_lab_time_samples (a live scene's, or the
+    panel's Time Samples), else 1."""
+    return int(scene.get(TIME_SAMPLES_KEY, getattr(scene.sampling_lab, "time_samples", 1)))
+
+
 class SamplingSettings(bpy.types.PropertyGroup):
     """Sampling Lab's settings; the pattern's (method, count, ..., params) are added by classes()."""
 
     spp: bpy.props.IntProperty(name="Samples per Pixel", default=16, min=1, max=65536)
+    time_samples: bpy.props.IntProperty(name="Time Samples", default=1, min=1, max=1024, update=_time_samples_changed,
+                                        description="Times within the frame's shutter each pixel is sampled at "
+                                                    "(motion blur; 1: the frame's time)")
     mode: bpy.props.EnumProperty(name="Decorrelation", items=_MODE_ITEMS, default="shift")
     filter: bpy.props.EnumProperty(name="Filter", items=_FILTER_ITEMS, default="box")
     filter_radius: bpy.props.FloatProperty(name="Filter Radius", default=0.0, min=0.0, max=8.0,
