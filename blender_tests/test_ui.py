@@ -59,8 +59,8 @@ def test_render_operator_writes_a_run_folder_named_by_its_identity(ui):
     assert _render(bpy, edge) == {"FINISHED"}
     assert (out / "SamplingLab_edge_jitter_rotate_shift_4spp_seed3" / "run.json").is_file()
     fence = _alias(bpy, "fence", out)  # another scene after the first: nothing of the edge is replaced
-    assert _render(bpy, fence) == {"FINISHED"}
-    assert (out / "SamplingLab_fence_jitter_shift_4spp_seed0" / "run.json").is_file()
+    assert _render(bpy, fence) == {"FINISHED"}  # built from the edge's window: its settings followed (seed 3, ...)
+    assert (out / "SamplingLab_fence_jitter_rotate_shift_4spp_seed3" / "run.json").is_file()
     assert json.loads((first / "run.json").read_text()) == record
 
 
