@@ -247,3 +247,69 @@ def test_live_scenes_are_set_up_as_the_figure_was(lab):
     (run,) = out.glob("SamplingLab_wagon_wheel_*")
     record = json.loads((run / "run.json").read_text())
     assert record["identity"]["spec"]["time_samples"] == 4
+
+
+def test_classroom_preset_runs_as_a_job_and_a_cancel_leaves_nothing(lab, installed_addon):
+    """Classroom Preset is the one job runner's: its steps are progress items (the modal operator's bar); closing
+    the job between steps (Esc) leaves nothing in Output and no scratch scene; run to the end, the figure, its
+    .json and the image (preset, method, spp, RMSE per variant) are in place."""
+    bpy, s, out = lab
+    operators = _module(installed_addon, "blender.operators")
+    classroom = _module(installed_addon, "blender.classroom")
+    scenes = {sc.name for sc in bpy.data.scenes}
+    steps = classroom.preset_steps("zone_plate", out / "direct", small=True)
+    assert next(steps) == (1, 2)  # one rendered tile of two
+    steps.close()
+    assert {sc.name for sc in bpy.data.scenes} == scenes  # its scratch scene is gone
+    op = operators.SAMPLING_OT_classroom
+    assert issubclass(op, operators.JobOperator) and op.cancelled_text.endswith("nothing written")
+    assert bpy.ops.sampling.classroom(preset="zone_plate") == {"FINISHED"}
+    folder = out / "classroom"
+    assert sorted(p.name for p in folder.iterdir()) == ["zone_plate.json", "zone_plate.png"]  # no partial folder
+    image = bpy.data.images["Sampling Lab zone_plate"]
+    record = json.loads((folder / "zone_plate.json").read_text())
+    assert (image["preset"], image["method"], image["spp"]) == ("zone_plate", "poisson", 64)
+    assert image["rmse"].to_dict() == pytest.approx(record["errors"], rel=1e-4)
+
+
+def test_a_cancelled_classroom_job_writes_nothing(lab, installed_addon):
+    """The operator's own job closed after its first step (what Esc does): Output/classroom holds nothing."""
+    from types import MethodType, SimpleNamespace
+
+    bpy, s, out = lab
+    op = _module(installed_addon, "blender.operators").SAMPLING_OT_classroom
+    runner = SimpleNamespace(preset="jaggies")  # the operator's state, as the modal handler holds it
+    runner._job = MethodType(op._job, runner)
+    job = op.make_job(runner, bpy.context)
+    first = next(job)
+    assert (first.passes_done, first.passes) == (1, 3)
+    job.close()
+    assert list((out / "classroom").iterdir()) == []
+
+
+def test_render_result_carries_method_spp_and_rmse(lab, installed_addon):
+    """Render with Pattern's image datablock: method, spp (and mode, seed, filter) and the RMSE against the alias
+    scene's exact box integral, the same number as image.exr's; the next render reuses the datablock."""
+    from addon.core.render.exr_io import read_exr
+    from addon.core.scenes.scene_spec import load_scene
+    from addon.core.scenes.twins import TwinEvaluator
+
+    bpy, s, out = lab
+    s.method, s.spp = "sobol", 4
+    assert bpy.ops.sampling.add_alias_scene(scene_name="edge") == {"FINISHED"}
+    edge = next(sc for sc in bpy.data.scenes if sc.get("sampling_lab_scene") == "edge")
+    edge.render.resolution_x, edge.render.resolution_y = 24, 16
+    assert _render(bpy, edge) == {"FINISHED"}
+    image = bpy.data.images["Sampling Lab Result"]
+    assert (image["method"], image["spp"], image["mode"]) == ("sobol", 4, "shift")
+    (run,) = out.glob("SamplingLab_edge_sobol_*")
+    spec = load_scene("edge")
+    spec.resolution = (24, 16)
+    exact = TwinEvaluator(spec).box_integral()[..., :3]
+    ours = read_exr(run / "image.exr")[0][..., :3]
+    assert image["rmse"] == pytest.approx(float(np.sqrt(np.mean((ours - exact) ** 2))), rel=1e-3)
+    assert 0 < image["rmse"] < 0.5
+    edge.sampling_lab.method = "random"
+    assert _render(bpy, edge) == {"FINISHED"}
+    assert [i.name for i in bpy.data.images if i.name.startswith("Sampling Lab Result")] == ["Sampling Lab Result"]
+    assert bpy.data.images["Sampling Lab Result"]["method"] == "random"

@@ -5,13 +5,15 @@
 Blender's own FFmpeg output, and an animated GIF). Beside the figure it writes ``<name>.json``: its
 files, caption, command, the time it took and the error of each variant against a twin reference,
 which the handout (``./scripts/lab classroom --all``) turns into captions. ``progress(done, total)``
-is called after each step (a frame, a rendered tile). `small` shrinks everything for tests.
+is called after each step (a frame, a rendered tile); ``preset_steps`` is the same as a generator of
+those steps (the UI's modal operator: Esc between steps). `small` shrinks everything for tests.
 Live scenes are classroom_live.py; figures are composed with addon.core.figures.raster.
 """
 
 from __future__ import annotations
 
 import contextlib
+import inspect
 import json
 import time
 from dataclasses import dataclass, field
@@ -97,7 +99,7 @@ def _comparison(p: Preset, out: Path, small: bool, tick) -> Outcome:
     with _cycles(spec) as ev:
         for _, variant in p.variants:
             images.append(_render(ev, spec, variant))
-            tick()
+            yield  # one step done (preset_steps counts it)
     reference = _reference(spec, spec.frame, 1)
     labels = [label for label, _ in p.variants]
     errors = {label: rmse(image, reference) for label, image in zip(labels, images)}
@@ -128,7 +130,7 @@ def _frames(p: Preset, out: Path, small: bool, tick) -> Outcome:
         for label, image in images.items():
             tiles[label].append(srgb_bytes(image))
             errors[label].append(rmse(image, reference))
-        tick()
+        yield  # one step done (preset_steps counts it)
     video = [figures.frame_strip([str(f)], [(label, [row[i]]) for label, row in tiles.items()], 2 if small else 4)
              for i, f in enumerate(use)]
     if p.there_and_back:
@@ -226,29 +228,52 @@ MAKERS = {"comparison": _comparison, "frames": _frames, "points": _point_set, "m
           "adaptive": _adaptive, "whitted": _whitted}  # one figure maker per kind of preset
 
 
-def run_preset(name: str, out_dir, small: bool = False, progress=None) -> Path:
-    """Write the preset's figure (and videos); returns the figure's path. DIR/<name>.json records
-    the files, caption, command, seconds and errors (RMSE against the twin reference).
-    progress(done, total) is called after each of the preset's steps (Preset.steps)."""
+def preset_steps(name: str, out_dir, small: bool = False):
+    """run_preset as a generator: yields (done, total) after each of the preset's steps (Preset.steps; a maker
+    that is a generator yields once a step), returns the figure's path. Closing it between steps stops the
+    preset there (its scratch scenes are removed; what it wrote so far stays in out_dir)."""
     p = preset(name)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     total, done = p.steps(small), 0
 
-    def tick() -> None:
+    def tick() -> None:  # a maker that is not a generator may still count its steps
         nonlocal done
         done = min(done + 1, total)
-        if progress is not None:
-            progress(done, total)
 
     t0 = time.perf_counter()
-    outcome = MAKERS[p.kind](p, out, small, tick)
+    made = MAKERS[p.kind](p, out, small, tick)
+    if inspect.isgenerator(made):
+        while True:
+            try:
+                next(made)
+            except StopIteration as stop:
+                outcome = stop.value
+                break
+            tick()
+            yield done, total
+    else:
+        outcome = made
     seconds = time.perf_counter() - t0
-    if progress is not None and done < total:
-        progress(total, total)
+    if done < total:
+        yield total, total
     record = {"name": name, "title": p.title, "caption": p.caption, "command": p.command(small),
               "seconds": round(seconds, 2), "errors": {k: round(v, 5) for k, v in outcome.errors.items()},
               "figure": outcome.figure.name, "files": [Path(f).name for f in outcome.files],
               "video": ffmpeg_available() or None, "text": outcome.text}
     (out / f"{name}.json").write_text(json.dumps(record, indent=2))
     return outcome.figure
+
+
+def run_preset(name: str, out_dir, small: bool = False, progress=None) -> Path:
+    """Write the preset's figure (and videos); returns the figure's path. DIR/<name>.json records
+    the files, caption, command, seconds and errors (RMSE against the twin reference).
+    progress(done, total) is called after each of the preset's steps (Preset.steps)."""
+    steps = preset_steps(name, out_dir, small)
+    while True:
+        try:
+            done, total = next(steps)
+        except StopIteration as stop:
+            return stop.value
+        if progress is not None:
+            progress(done, total)

@@ -35,6 +35,7 @@ class JobOperator:
 
     _timer = None
     _job = None
+    cancelled_text = "Sampling Lab: cancelled; finished passes are kept in the checkpoint"  # what Esc leaves
 
     def make_job(self, context):  # pragma: no cover - overridden
         raise NotImplementedError
@@ -88,7 +89,7 @@ class JobOperator:
         if event.type == "ESC":
             self._job.close()  # finished passes stay in the checkpoint
             self._stop(context)
-            self.report({"WARNING"}, "Sampling Lab: cancelled; finished passes are kept in the checkpoint")
+            self.report({"WARNING"}, self.cancelled_text)
             return {"CANCELLED"}
         if event.type != "TIMER":
             return {"PASS_THROUGH"}

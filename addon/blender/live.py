@@ -18,6 +18,7 @@ import numpy as np
 from ..core.samplers.registry import METHODS, Method, generate, nearest_n
 from .pointcloud import overlay_object, pattern_object, set_points
 from .properties import copy_group, method_params
+from .results import show_in_image_editor
 
 LIVE_MEASURE_UP_TO = 512  # points: the four L2 discrepancies cost about 25 ms here (O(n^2 d)); beyond, Measure
 SPECTRUM_K = 32  # the periodogram's k_max: (2K+1)^2 frequencies, about 35 ms at 4096 points
@@ -192,20 +193,6 @@ def update_spectrum(obj, pts: np.ndarray):
     image["object"] = obj.name
     show_in_image_editor(image)
     return image
-
-
-def show_in_image_editor(image) -> bool:
-    """Show an image in an open Image Editor: one showing nothing or a Sampling Lab image first, else the first
-    one. Returns whether one was open (never headless)."""
-    wm = bpy.context.window_manager
-    spaces = [area.spaces.active for window in (wm.windows if wm else ()) for area in window.screen.areas
-              if area.type == "IMAGE_EDITOR"]
-    if not spaces:
-        return False
-    ours = [sp for sp in spaces if sp.image is None or "sampling_lab" in sp.image or "method" in sp.image
-            or sp.image.name.startswith("Sampling Lab")]
-    (ours or spaces)[0].image = image
-    return True
 
 
 # --- galleries -------------------------------------------------------------------------------------------

@@ -230,6 +230,7 @@ class SAMPLING_OT_render(JobOperator, bpy.types.Operator):
         evaluator = CyclesEvaluator(scene)  # raises ValueError without a camera
         identity = run_identity(spec, evaluator)
         self._out = run_folder_for(output_folder(s), identity)  # named by the run; never another run's folder
+        self._spec = spec
         return self._job(spec, evaluator, identity)
 
     def _job(self, spec, evaluator, identity):
@@ -242,9 +243,13 @@ class SAMPLING_OT_render(JobOperator, bpy.types.Operator):
                                   continue_hint="render again with the same settings to continue")
 
     def finish(self, context, state: RenderResult):
-        image = bpy.data.images.load(str(self._out / "image.png"), check_existing=False)
-        image.name = "Sampling Lab Result"
-        self.report({"INFO"}, f"Sampling Lab: {state.stats['samples']} samples -> {self._out}")
+        from .results import render_properties, result_image
+
+        props = render_properties(context.scene, self._spec, state.image)
+        image, shown = result_image(self._out / "image.png", "Sampling Lab Result", props)
+        rmse = f", RMSE {props['rmse']:.4g} ({props['rmse_reference']})" if "rmse" in props else ""
+        self.report({"INFO"}, f"Sampling Lab: {state.stats['samples']} samples{rmse} -> {self._out}"
+                              + (" (shown in the Image Editor)" if shown else ""))
 
 
 class SAMPLING_OT_render_comparison(JobOperator, bpy.types.Operator):
@@ -341,28 +346,68 @@ class PresetOperator:
     preset: bpy.props.EnumProperty(name="Preset", items=preset_items)
 
 
-class SAMPLING_OT_classroom(PresetOperator, bpy.types.Operator):
-    """Run a classroom preset: one figure of the lecture as a PNG (moving ones also as MP4 and GIF)"""
+class SAMPLING_OT_classroom(PresetOperator, JobOperator, bpy.types.Operator):
+    """Run a classroom preset: one figure of the lecture as a PNG (moving ones also as MP4 and GIF); Esc cancels
+    between steps and leaves nothing written"""
 
     bl_idname = "sampling.classroom"
     bl_label = "Classroom Preset"
     bl_options = {"UNDO"}
+    cancelled_text = "Sampling Lab: cancelled; nothing written"
 
-    @reports_errors
-    def execute(self, context):
-        from .classroom import run_preset
+    def make_job(self, context):
+        import tempfile
 
+        from ..core.figures.classroom import preset
+
+        self._title = preset(self.preset).title  # an unknown preset: its ValueError before any folder
         out = output_folder(settings(context), "classroom")
-        wm = context.window_manager
-        wm.progress_begin(0, 100)
-        try:  # the cursor shows each step of the preset (a frame, a tile)
-            path = run_preset(self.preset, out, progress=lambda done, total: wm.progress_update(100 * done // total))
+        return self._job(out, Path(tempfile.mkdtemp(prefix=f".{self.preset}-partial-", dir=out)))
+
+    def _job(self, out: Path, partial: Path):
+        """The preset written into a hidden folder inside Output/classroom, moved into place only when it is
+        complete: a cancel (or an error) leaves nothing of it behind."""
+        import os
+        import shutil
+
+        from .classroom import preset_steps
+
+        steps = preset_steps(self.preset, partial)
+        try:
+            while True:
+                try:
+                    done, total = next(steps)
+                except StopIteration as stop:
+                    figure = stop.value
+                    break
+                yield Progress(done, total, label=self._title)
+            for path in sorted(partial.iterdir()):
+                os.replace(path, out / path.name)  # files only (the figure, videos, .json, .blend): same disk
+            self._path = out / figure.name
         finally:
-            wm.progress_end()
-        image = bpy.data.images.load(str(path), check_existing=False)
-        image.name = f"Sampling Lab {self.preset}"
-        self.report({"INFO"}, f"Sampling Lab: wrote {path}")
-        return {"FINISHED"}
+            steps.close()  # cancelled: the preset stops, its scratch scenes removed
+            shutil.rmtree(partial, ignore_errors=True)
+
+    def finish(self, context, state):
+        from .results import result_image
+
+        record = json.loads((self._path.parent / f"{self.preset}.json").read_text())
+        image, shown = result_image(self._path, f"Sampling Lab {self.preset}", classroom_properties(self.preset,
+                                                                                                  record))
+        self.report({"INFO"}, f"Sampling Lab: wrote {self._path}" + (" (shown in the Image Editor)" if shown else ""))
+
+
+def classroom_properties(name: str, record: dict) -> dict:
+    """The custom properties of a preset's image: the preset, its live variant's method and spp, the RMSE of each
+    variant against the twin's reference."""
+    from ..core.figures.classroom import preset
+
+    p = preset(name)
+    shown = p.live or ({"method": p.method} if p.method else {})
+    props = {"preset": name, "method": shown.get("method", ""), "spp": int(shown.get("spp", 0))}
+    if record.get("errors"):
+        props["rmse"] = {label: float(v) for label, v in record["errors"].items()}
+    return props
 
 
 class SAMPLING_OT_classroom_open(PresetOperator, bpy.types.Operator):
