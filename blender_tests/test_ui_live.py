@@ -313,3 +313,33 @@ def test_render_result_carries_method_spp_and_rmse(lab, installed_addon):
     assert _render(bpy, edge) == {"FINISHED"}
     assert [i.name for i in bpy.data.images if i.name.startswith("Sampling Lab Result")] == ["Sampling Lab Result"]
     assert bpy.data.images["Sampling Lab Result"]["method"] == "random"
+
+
+def test_the_spectrum_is_an_image_that_follows_the_pattern(lab):
+    """Show Spectrum: the active pattern's periodogram as the Image '<object> periodogram' (the figures' colour
+    map of analysis.periodogram), rewritten with every edit and shown in an open Image Editor."""
+    from addon.core.figures.raster import periodogram_image
+    from addon.core.measures.analysis import periodogram
+    from addon.core.samplers.registry import generate
+
+    bpy, s, _ = lab
+    area = bpy.context.window_manager.windows[0].screen.areas[0]
+    area.type = "IMAGE_EDITOR"  # an Image Editor is open
+    obj = _pattern(bpy, s, method="jitter", count=64)
+    g = obj.sampling_lab_pattern
+
+    def pixels(image):
+        w, h = image.size
+        rgba = np.zeros(w * h * 4, np.float32)
+        image.pixels.foreach_get(rgba)
+        return np.rint(rgba.reshape(h, w, 4)[::-1, :, :3] * 255).astype(np.uint8)
+
+    g.spectrum = True
+    image = bpy.data.images[f"{obj.name} periodogram"]
+    expected = periodogram_image(periodogram(generate("jitter", 64), 32)["image"])
+    np.testing.assert_array_equal(pixels(image), expected)
+    assert area.spaces.active.image == image and image["method"] == "jitter"
+    g.method, g.count = "poisson", 200
+    assert bpy.data.images[f"{obj.name} periodogram"] == image and image["method"] == "poisson"
+    np.testing.assert_array_equal(pixels(image),
+                                  periodogram_image(periodogram(generate("poisson", 200), 32)["image"]))
