@@ -343,3 +343,30 @@ def test_the_spectrum_is_an_image_that_follows_the_pattern(lab):
     assert bpy.data.images[f"{obj.name} periodogram"] == image and image["method"] == "poisson"
     np.testing.assert_array_equal(pixels(image),
                                   periodogram_image(periodogram(generate("poisson", 200), 32)["image"]))
+
+
+def test_a_gallery_lays_out_a_family_driven_by_one_count_and_seed(lab, installed_addon):
+    """Add Pattern Gallery: one live, labelled point cloud per method of the family, side by side; the gallery's
+    count and seed regenerate every member (each at its method's nearest allowed count)."""
+    from addon.core.samplers.registry import METHODS, generate, nearest_n
+
+    bpy, s, _ = lab
+    assert bpy.ops.sampling.add_gallery(family="lattice", count=100, seed=2) == {"FINISHED"}
+    root = bpy.context.view_layer.objects.active
+    members = sorted(root.children, key=lambda o: o.sampling_lab_pattern.method)
+    lattice = sorted(n for n, m in METHODS.items() if m.family == "lattice")
+    assert [o.sampling_lab_pattern.method for o in members] == lattice
+    assert len({tuple(o.location) for o in members}) == len(members)  # side by side, none on another
+    for obj in members:
+        assert obj.children and obj.children[0].type == "FONT"
+        assert obj.children[0].data.body.startswith(METHODS[obj.sampling_lab_pattern.method].label)
+    root.sampling_lab_gallery.count = 300
+    root.sampling_lab_gallery.seed = 4
+    for obj in members:
+        name = obj.sampling_lab_pattern.method
+        n = nearest_n(name, 300)
+        assert obj.sampling_lab_pattern.count == n and obj.children[0].data.body.endswith(str(n))
+        np.testing.assert_array_equal(_positions(obj)[:, :2], generate(name, n, seed=4).astype(np.float32))
+    assert bpy.ops.sampling.add_gallery(family="ALL", count=64) == {"FINISHED"}
+    everything = bpy.context.view_layer.objects.active
+    assert len(everything.children) == sum(m.min_dim <= 2 for m in METHODS.values())
