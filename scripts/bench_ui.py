@@ -3,8 +3,9 @@ method that regenerates live at that size, against the bare core generation in t
 Slow methods (live.LIVE_LIMITS) are timed at n or their live limit, whichever is smaller, and reported apart.
 
 Each edit is a new seed on obj.sampling_lab_pattern (the update callback: generation, the point cloud's
-attributes, overlay, measures where small); with --spectrum also the periodogram image. Median of --repeat
-edits; the goal is under 50 ms an edit.
+attributes, overlay, measures where small); with --spectrum also the periodogram image (headless it is
+made in the edit; in the UI a short timer makes it after the points, once for a burst of edits). Median
+of --repeat edits; the goal is under 50 ms an edit.
 
   ./scripts/lab bench-ui
   ./scripts/lab bench-ui --n 4096 --repeat 7 --spectrum
@@ -69,6 +70,7 @@ def main(args) -> int:
             if args.spectrum:
                 g.spectrum = True
                 row["live_spectrum_ms"] = _median_ms(lambda seed: edit(seed + 100), repeat)
+                row["spectrum_ms"] = round(row["live_spectrum_ms"] - edited, 3)
             if limit is not None:  # a slow method (its live limit from its registry properties): apart
                 slow[name] = {"live_limit": limit, **row}
             else:

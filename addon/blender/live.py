@@ -104,7 +104,7 @@ def regenerate(obj, force: bool = False) -> bool:
     if g.status:
         g.status = ""
     if g.spectrum:
-        update_spectrum(obj, pts)
+        schedule_spectrum(obj, pts)
     return True
 
 
@@ -159,6 +159,32 @@ def store_measures(obj, whole: np.ndarray, up_to: int) -> bool:
         return False
     obj["sampling_lab_measures"] = json.dumps({"dim": int(whole.shape[1]), **l2_discrepancies(whole)})
     return True
+
+
+_PENDING: dict[str, np.ndarray] = {}  # object name -> its newest points, waiting for the spectrum timer
+SPECTRUM_DELAY_S = 0.05
+
+
+def schedule_spectrum(obj, pts: np.ndarray) -> None:
+    """The spectrum follows the points: at once headless (no timers run there), else on a short timer, so a
+    dragged slider's edits move the points at once and the periodogram (tens of ms at 4096 points) is
+    computed once for the newest of them."""
+    if bpy.app.background:
+        update_spectrum(obj, pts)
+        return
+    _PENDING[obj.name] = pts
+    if not bpy.app.timers.is_registered(_flush_spectra):
+        bpy.app.timers.register(_flush_spectra, first_interval=SPECTRUM_DELAY_S)
+
+
+def _flush_spectra():
+    while _PENDING:
+        name, pts = _PENDING.popitem()
+        obj = bpy.data.objects.get(name)
+        g = getattr(obj, "sampling_lab_pattern", None) if obj is not None else None
+        if g is not None and g.live and g.spectrum:
+            update_spectrum(obj, pts)
+    return None  # once
 
 
 def spectrum_name(obj) -> str:

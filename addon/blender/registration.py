@@ -30,6 +30,10 @@ def register():
 
 
 def unregister():
+    from .live import _flush_spectra
+
+    if bpy.app.timers.is_registered(_flush_spectra):
+        bpy.app.timers.unregister(_flush_spectra)
     bpy.types.VIEW3D_MT_add.remove(panels.add_menu)
     del bpy.types.Object.sampling_lab_gallery
     del bpy.types.Object.sampling_lab_pattern
