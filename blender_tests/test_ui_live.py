@@ -106,6 +106,7 @@ def test_the_overlay_follows_the_pattern_and_the_panel_edits_the_active_object(l
     boxes = g.overlay_object
     assert boxes.parent == obj and len(boxes.data.polygons) == 256
     assert [o for o in bpy.data.objects if o.type == "MESH"] == [boxes]
+    assert len([m for m in bpy.data.materials if m.name.endswith("boxes")]) == 1  # the old ones went with them
     counts = np.zeros(256, np.int32)
     boxes.data.attributes["count"].data.foreach_get("value", counts)
     assert (counts == 1).all()
@@ -360,6 +361,14 @@ def test_a_gallery_lays_out_a_family_driven_by_one_count_and_seed(lab, installed
     for obj in members:
         assert obj.children and obj.children[0].type == "FONT"
         assert obj.children[0].data.body.startswith(METHODS[obj.sampling_lab_pattern.method].label)
+    from types import SimpleNamespace
+
+    from conftest import RecordingLayout
+
+    drawn: list = []
+    _module(installed_addon, "blender.panels").VIEW3D_PT_sampling_pattern.draw(
+        SimpleNamespace(layout=RecordingLayout(drawn)), bpy.context)
+    assert f"{root.name}: lattice" in drawn  # the active gallery's count and seed in the Pattern panel
     root.sampling_lab_gallery.count = 300
     root.sampling_lab_gallery.seed = 4
     for obj in members:

@@ -132,11 +132,15 @@ def set_overlay(obj, pts, boxes) -> None:
 
     g = obj.sampling_lab_pattern
     old = g.overlay_object
-    if old is not None:
+    if old is not None:  # the old boxes go with their mesh and material (nothing piles up edit after edit)
         mesh = old.data
         bpy.data.objects.remove(old)
         if mesh is not None and mesh.users == 0:
+            materials = [m for m in mesh.materials if m is not None]
             bpy.data.meshes.remove(mesh)
+            for mat in materials:
+                if mat.users == 0:
+                    bpy.data.materials.remove(mat)
         g.overlay_object = None
     if boxes is None:
         return
