@@ -286,7 +286,6 @@ def _label(obj, scene):
     text.parent = obj
     text.location = (0.0, -0.1, 0.0)
     scene.collection.objects.link(text)
-    obj["sampling_lab_label"] = text.name
 
 
 def gallery_changed(gallery, context) -> None:
@@ -302,6 +301,5 @@ def gallery_changed(gallery, context) -> None:
         g.count, g.seed = gallery_count(g.method, gallery.count), gallery.seed
         g.live = True
         regenerate(obj)
-        text = bpy.data.objects.get(obj.get("sampling_lab_label", ""))
-        if text is not None and text.type == "FONT":
+        for text in (child for child in obj.children if child.type == "FONT"):  # its label, whatever its name
             text.data.body = label_text(g) + (" (refused: see status)" if g.status else "")
