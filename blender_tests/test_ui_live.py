@@ -73,6 +73,14 @@ def test_a_slow_method_above_its_live_size_is_refused_with_a_message(lab, instal
     obj = _pattern(bpy, s, method="best_candidate", count=64, seed=7)
     g = obj.sampling_lab_pattern
     before = _positions(obj)
+    from types import SimpleNamespace
+
+    from conftest import RecordingLayout
+
+    drawn: list = []
+    _module(installed_addon, "blender.panels").VIEW3D_PT_sampling_pattern.draw(
+        SimpleNamespace(layout=RecordingLayout(drawn)), bpy.context)
+    assert f"Best candidate (Mitchell): live up to {limit} points (slow per point)" in drawn  # said before an edit
     g.count = limit + 1
     assert len(obj.data.points) == 64 and np.array_equal(_positions(obj), before)
     assert f"live up to {limit} points" in g.status and "Regenerate Pattern" in g.status

@@ -15,7 +15,7 @@ import json
 import bpy
 import numpy as np
 
-from ..core.samplers.registry import METHODS, Method, generate, nearest_n
+from ..core.samplers.registry import MAX_POINTS, METHODS, Method, generate, nearest_n
 from .pointcloud import overlay_object, pattern_object, set_points
 from .properties import copy_group, method_params
 from .results import show_in_image_editor
@@ -29,13 +29,20 @@ def _searches_an_integer(m: Method, params: dict) -> bool:
     return any(p.optional and p.kind is int and p.name not in params for p in m.params)
 
 
+def _bounded(m: Method) -> bool:
+    """The registry bounds its n because time grows faster than n (Method.max_n below MAX_POINTS)."""
+    return m.max_n < MAX_POINTS
+
+
 # (what in the registry marks a method as slow per point, the most points an edit regenerates live);
-# times at those sizes measured on the lab's CPU (scripts/bench_ui.py reports them):
+# times at those sizes measured on the lab's (shared, 2-core) CPU; scripts/bench_ui.py reports them:
 LIVE_LIMITS = (
     # blue noise built one point at a time by a candidate search (best candidate, pmj02bn): ~0.17 s, 27 ms at 1024
-    (lambda m, params: m.family == "blue-noise" and m.progressive, 1024),
+    (lambda m, params: m.family == "blue-noise" and _bounded(m) and m.progressive, 1024),
+    # blue noise optimised as a whole set (Lloyd, farthest-point optimisation): ~1-2 s at 256 points
+    (lambda m, params: m.family == "blue-noise" and _bounded(m) and not m.progressive, 64),
     # blue noise by dart throwing (Poisson disk): 60 ms at 4096, 0.3 s at 16384
-    (lambda m, params: m.family == "blue-noise" and not m.progressive, 8192),
+    (lambda m, params: m.family == "blue-noise", 8192),
     # a searched integer generator (Korobov's a): 51 ms at 2048, 0.24 s at 4096, ~n^2
     (_searches_an_integer, 2048),
 )

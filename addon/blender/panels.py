@@ -13,7 +13,7 @@ import bpy
 from ..core.measures.analysis import L2_LABELS
 from ..core.samplers.registry import METHODS
 from . import operators as ops
-from .properties import param_group, ui_params, use_name
+from .properties import method_params, param_group, ui_params, use_name
 
 
 class SidebarPanel:
@@ -68,6 +68,11 @@ def draw_pattern(layout, s, obj=None) -> None:
         col.label(text=f"{obj.name} (live)", icon="POINTCLOUD_DATA")
     draw_pattern_settings(col, g if g is not None else s)
     if g is not None:
+        from .live import live_limit
+
+        limit = live_limit(METHODS[g.method], method_params(g))
+        if limit is not None:
+            col.label(text=f"{METHODS[g.method].label}: live up to {limit} points (slow per point)", icon="INFO")
         col.prop(g, "spectrum")
         if g.status:
             col.label(text=g.status, icon="ERROR")
