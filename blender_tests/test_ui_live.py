@@ -159,6 +159,12 @@ def test_add_pattern_has_its_own_properties_for_adjust_last_operation(lab):
     assert second != first and (g2.count, g2.seed, g2.params.halton.scramble) == (50, 3, True)
     np.testing.assert_array_equal(_positions(second)[:, :2],
                                   generate("halton", 50, seed=3, scramble=True).astype(np.float32))
+    g2.method, g2.count = "sobol", 32  # an edit of the pattern: the scene remembers it, the next Add starts there
+    g2.params.sobol.randomize = "owen"
+    assert (s.method, s.count, s.seed, s.params.sobol.randomize) == ("sobol", 32, 3, "owen")
+    assert bpy.ops.sampling.add_pattern("INVOKE_DEFAULT") == {"FINISHED"}
+    g4 = bpy.context.view_layer.objects.active.sampling_lab_pattern
+    assert (g4.method, g4.count, g4.seed, g4.params.sobol.randomize) == ("sobol", 32, 3, "owen")
     s.seed = 9  # a script's call with some settings: the scene's for the others
     assert bpy.ops.sampling.add_pattern(method="jitter", count=49) == {"FINISHED"}
     g3 = bpy.context.view_layer.objects.active.sampling_lab_pattern

@@ -71,7 +71,7 @@ def active_pattern(context):
 
 class SAMPLING_OT_add_pattern(bpy.types.Operator):
     """Add a sampling pattern as a live point-cloud object (edit its settings in the panel: the points follow),
-    with its discrepancies. Starts from the active pattern's settings, else the scene's; F9 adjusts it"""
+    with its discrepancies. Starts from the scene's pattern settings (the last pattern edited); F9 adjusts it"""
 
     bl_idname = "sampling.add_pattern"
     bl_label = "Add Sampling Pattern"
@@ -81,8 +81,7 @@ class SAMPLING_OT_add_pattern(bpy.types.Operator):
     filled: bpy.props.BoolProperty(default=False, options={"HIDDEN"})  # invoke set them all (F9 re-runs with them)
 
     def invoke(self, context, event):
-        obj = active_pattern(context)
-        fill_pattern_settings(self.properties, obj.sampling_lab_pattern if obj else settings(context), False)
+        fill_pattern_settings(self.properties, settings(context), False)  # the scene's: the last pattern edited
         self.filled = True
         return self.execute(context)
 

@@ -106,6 +106,24 @@ def _pattern_changed(self, context):
         from .live import regenerate
 
         regenerate(owner)
+        scene = getattr(context, "scene", None)
+        if scene is not None and getattr(scene, "sampling_lab", None) is not None:
+            remember(self, scene.sampling_lab)
+
+
+def remember(g, s) -> None:
+    """A pattern object's settings become the scene's (what Add Sampling Pattern starts from next): the pattern
+    settings and the chosen method's parameters."""
+    for key in PATTERN_SETTINGS:
+        if key == "params":
+            source, target = param_group(g), param_group(s, g.method)
+            if source is not None and target is not None:
+                copy_group(source, target)
+            continue
+        value = getattr(g, key)
+        value = tuple(value) if key == "projection" else value
+        if (tuple(getattr(s, key)) if key == "projection" else getattr(s, key)) != value:
+            setattr(s, key, value)
 
 
 def param_property(p: Param):
