@@ -35,6 +35,8 @@ def main(args) -> int:
 
     import addon
     from addon.blender import live
+    from addon.core.figures.raster import periodogram_image
+    from addon.core.measures.analysis import periodogram
     from addon.core.samplers.registry import METHODS, generate, nearest_n
 
     n_asked = _cli.check_int(args.n, "--n", 1, 1 << 20)
@@ -71,6 +73,10 @@ def main(args) -> int:
                 g.spectrum = True
                 row["live_spectrum_ms"] = _median_ms(lambda seed: edit(seed + 100), repeat)
                 row["spectrum_ms"] = round(row["live_spectrum_ms"] - edited, 3)
+                pts = generate(name, n, seed=1)
+                row["core_periodogram_ms"] = _median_ms(
+                    lambda seed: periodogram_image(periodogram(pts, live.SPECTRUM_K)["image"]), repeat)
+                row["spectrum_ratio_to_core"] = round(row["spectrum_ms"] / max(row["core_periodogram_ms"], 1e-6), 2)
             if limit is not None:  # a slow method (its live limit from its registry properties): apart
                 slow[name] = {"live_limit": limit, **row}
             else:
@@ -83,6 +89,8 @@ def main(args) -> int:
                    "median_overhead_ms": round(statistics.median(r["overhead_ms"] for r in rows.values()), 3)}
         if args.spectrum:
             summary["worst_live_spectrum_ms"] = max(r["live_spectrum_ms"] for r in rows.values())
+            summary["median_spectrum_ratio_to_core"] = statistics.median(r["spectrum_ratio_to_core"]
+                                                                         for r in rows.values())
         _cli.print_json({"n_asked": n_asked, "repeat": repeat, "summary": summary, "methods": rows,
                          "slow_methods_at_their_live_limit": slow})
     finally:
