@@ -201,6 +201,7 @@ class SAMPLING_OT_add_alias_scene(bpy.types.Operator):
 
         scene = build_scene(self.scene_name)
         copy_settings(context.scene, scene)  # the user's settings follow (Output above all)
+        scene.sampling_lab.scene_name = self.scene_name
         if context.window is not None:
             context.window.scene = scene
         self.report({"INFO"}, f"Sampling Lab: built {scene.name}; renders go to {output_dir(scene.sampling_lab)}")

@@ -39,12 +39,19 @@ def result_image(path: Path, name: str, props: dict):
     return image, show_in_image_editor(image)
 
 
+EXACT_RMSE_UP_TO = 16384  # pixels: the twin's exact box integral, ~1 s here (0.45 s for the 96 x 64 edge)
+
+
 def render_properties(scene, spec, image: np.ndarray) -> dict:
     """What a Render with Pattern image carries: method, spp, mode, seed, filter, time samples, and its RMSE
     against the twin's exact box integral where the scene is an alias scene that has one (a still frame, one
     time sample)."""
     props = {"method": spec.method, "spp": int(spec.spp), "mode": spec.mode, "seed": int(spec.seed),
              "filter": spec.filter, "time_samples": int(spec.time_samples)}
+    if spec.width * spec.height > EXACT_RMSE_UP_TO:
+        props["rmse_reference"] = (f"not measured above {EXACT_RMSE_UP_TO} pixels (the exact box integral takes "
+                                   "about 70 us a pixel; ./scripts/lab compare measures any size)")
+        return props
     reference = _exact_reference(scene, spec)
     if reference is not None and reference.shape[:2] == image.shape[:2]:
         from ..core.measures.metrics import rmse
