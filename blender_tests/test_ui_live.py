@@ -282,6 +282,7 @@ def test_classroom_preset_runs_as_a_job_and_a_cancel_leaves_nothing(lab, install
     folder = out / "classroom"
     assert sorted(p.name for p in folder.iterdir()) == ["zone_plate.json", "zone_plate.png"]  # no partial folder
     image = bpy.data.images["Sampling Lab zone_plate"]
+    assert image.size[0] > 0  # the PNG, loaded
     record = json.loads((folder / "zone_plate.json").read_text())
     assert (image["preset"], image["method"], image["spp"]) == ("zone_plate", "poisson", 64)
     assert image["rmse"].to_dict() == pytest.approx(record["errors"], rel=1e-4)
@@ -314,8 +315,11 @@ def test_render_result_carries_method_spp_and_rmse(lab, installed_addon):
     assert bpy.ops.sampling.add_alias_scene(scene_name="edge") == {"FINISHED"}
     edge = next(sc for sc in bpy.data.scenes if sc.get("sampling_lab_scene") == "edge")
     edge.render.resolution_x, edge.render.resolution_y = 24, 16
+    area = bpy.context.window_manager.windows[0].screen.areas[0]
+    area.type = "IMAGE_EDITOR"  # an Image Editor is open: the result shows there
     assert _render(bpy, edge) == {"FINISHED"}
     image = bpy.data.images["Sampling Lab Result"]
+    assert area.spaces.active.image == image
     assert (image["method"], image["spp"], image["mode"]) == ("sobol", 4, "shift")
     (run,) = out.glob("SamplingLab_edge_sobol_*")
     spec = load_scene("edge")
