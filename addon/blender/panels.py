@@ -41,13 +41,13 @@ def draw_method_params(layout, s) -> None:
             layout.prop(group, p.name)
 
 
-PATTERN_SETTINGS = ("method", "count", "dim", "seed")  # then the method's own parameters
+PATTERN_FIELDS = ("method", "count", "dim", "seed")  # drawn first, then the method's own parameters
 RENDER_SETTINGS = ("spp", "time_samples", "mode", "filter", "filter_radius", "output_dir")
 
 
 def draw_pattern_settings(layout, g) -> None:
     """A group's pattern settings (the scene's, a pattern object's, Add's operator properties)."""
-    for name in PATTERN_SETTINGS:
+    for name in PATTERN_FIELDS:
         layout.prop(g, name)
     draw_method_params(layout, g)
     layout.prop(g, "project")
