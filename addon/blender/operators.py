@@ -3,14 +3,26 @@
 from __future__ import annotations
 
 import functools
+import json
 from pathlib import Path
 
 import bpy
 
 from ..core.render.contracts import Progress, RenderResult
-from ..core.samplers.registry import generate
 from .jobs import JobOperator, error_text
-from .properties import filter_name, method_params, output_dir, preset_items, scene_items, settings
+from .properties import (
+    PATTERN_SETTINGS,
+    copy_group,
+    copy_settings,
+    family_items,
+    filter_name,
+    method_params,
+    output_dir,
+    preset_items,
+    scene_items,
+    settings,
+    time_samples,
+)
 
 
 def reports_errors(execute):
@@ -37,49 +49,140 @@ def output_folder(s, *parts: str) -> Path:
 MEASURE_UP_TO = 4096  # points: the discrepancies are O(n^2 d) sums, about a second at 4096 points in 2-D
 
 
+def fill_pattern_settings(props, source, only_unset: bool) -> None:
+    """Add's operator properties from a group holding the pattern settings (the scene's, an object's);
+    only_unset: those the caller did not give (a script's bpy.ops call with some of them)."""
+    for key in PATTERN_SETTINGS:
+        if only_unset and props.is_property_set(key):
+            continue
+        value = getattr(source, key)
+        if key == "params":
+            copy_group(value, props.params)
+        else:
+            setattr(props, key, tuple(value) if key == "projection" else value)
+
+
+def active_pattern(context):
+    """The active object if it is a live pattern object, else None."""
+    obj = getattr(context, "active_object", None)
+    g = getattr(obj, "sampling_lab_pattern", None) if obj is not None else None
+    return obj if g is not None and g.live else None
+
+
 class SAMPLING_OT_add_pattern(bpy.types.Operator):
-    """Add the chosen sampling pattern as a point-cloud object, with its discrepancies (shown in the panel)"""
+    """Add a sampling pattern as a live point-cloud object (edit its settings in the panel: the points follow),
+    with its discrepancies. Starts from the scene's pattern settings (the last pattern edited); F9 adjusts it"""
 
     bl_idname = "sampling.add_pattern"
     bl_label = "Add Sampling Pattern"
     bl_options = {"REGISTER", "UNDO"}
+    # method, count, dim, seed, params, project, projection, overlay, overlay_a: added at registration
+    # (properties.pattern_annotations, the same definition as the scene's and the object's settings)
+    filled: bpy.props.BoolProperty(default=False, options={"HIDDEN"})  # invoke set them all (F9 re-runs with them)
+
+    def invoke(self, context, event):
+        fill_pattern_settings(self.properties, settings(context), False)  # the scene's: the last pattern edited
+        self.filled = True
+        return self.execute(context)
+
+    def draw(self, context):
+        from .panels import draw_pattern_settings
+
+        draw_pattern_settings(self.layout, self.properties)
 
     @reports_errors
     def execute(self, context):
-        import json
+        from ..core.measures.analysis import L2_LABELS
+        from .live import add_pattern_object, store_measures
 
-        from ..core.figures import overlays
-        from ..core.measures.analysis import L2_LABELS, l2_discrepancies
-        from .pointcloud import overlay_object, pattern_object
-
-        s = settings(context)
-        pts = generate(s.method, s.count, dim=s.dim, seed=s.seed, **method_params(s))
-        whole = pts  # measured as generated, before any projection
-        name = f"{s.method} {s.count}"
-        if s.project:
-            dims = (int(s.projection[0]), int(s.projection[1]))
-            pts, name = overlays.projection(pts, dims), f"{name} dims {dims[0]},{dims[1]}"
-        boxes = None
-        if s.overlay != "NONE":
-            if pts.shape[1] != 2:
-                raise ValueError(f"overlay: boxes are drawn over a 2-D set; this one is {pts.shape[1]}-D "
-                                 "(turn on Project to 2-D)")
-            arg = "" if s.overlay == "STRATA" or s.overlay_a < 0 else str(s.overlay_a)
-            boxes = overlays.parse_overlay(f"{s.overlay.lower()}:{arg}", len(pts))
-        measured = l2_discrepancies(whole) if len(whole) <= MEASURE_UP_TO else None  # after the checks above
-        obj = pattern_object(pts, name, scene=context.scene)
+        if not self.filled:  # a script's call: the scene's settings for those it did not give
+            fill_pattern_settings(self.properties, settings(context), True)
+        obj, pts, whole, boxes = add_pattern_object(self.properties, context.scene)  # checks before any object
         if context.view_layer.objects.get(obj.name) is not None:
-            context.view_layer.objects.active = obj  # the panel shows the active object's discrepancies
-        if measured is None:
+            for other in context.view_layer.objects:
+                other.select_set(False)
+            obj.select_set(True)
+            context.view_layer.objects.active = obj  # the panel shows the active object's settings, discrepancies
+        if store_measures(obj, whole, MEASURE_UP_TO):
+            measured = {k: v for k, v in json.loads(obj["sampling_lab_measures"]).items() if k != "dim"}
+            self.report({"INFO"}, f"{obj.name}: " + ", ".join(f"{L2_LABELS[k]} {v:.4g}" for k, v in measured.items()))
+        else:
             self.report({"INFO"}, f"discrepancies: shown up to {MEASURE_UP_TO} points (./scripts/lab analyze "
                                   "measures any set)")
-        else:
-            obj["sampling_lab_measures"] = json.dumps({"dim": s.dim, **measured})
-            self.report({"INFO"}, f"{name}: " + ", ".join(f"{L2_LABELS[k]} {v:.4g}" for k, v in measured.items()))
         if boxes is not None:
-            hits = overlays.counts(pts, boxes)
-            overlay_object(boxes, hits, f"{name} {s.overlay.lower()}", scene=context.scene)
-            self.report({"INFO"}, f"{int((hits == 1).sum())} of {len(hits)} boxes hold exactly one point")
+            one, total = obj["sampling_lab_boxes"]
+            self.report({"INFO"}, f"{one} of {total} boxes hold exactly one point")
+        return {"FINISHED"}
+
+
+class SAMPLING_OT_regenerate_pattern(bpy.types.Operator):
+    """Regenerate the active pattern object from its settings, whatever its size (slow methods too)"""
+
+    bl_idname = "sampling.regenerate_pattern"
+    bl_label = "Regenerate Pattern"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return active_pattern(context) is not None
+
+    @reports_errors
+    def execute(self, context):
+        from .live import pattern_points, regenerate
+
+        obj = active_pattern(context)
+        pattern_points(obj.sampling_lab_pattern)  # a setting at fault: its ValueError, one report line
+        regenerate(obj, force=True)
+        self.report({"INFO"}, f"{obj.name}: {len(obj.data.points)} points")
+        return {"FINISHED"}
+
+
+class SAMPLING_OT_measure_pattern(bpy.types.Operator):
+    """Measure the active pattern's L2 discrepancies (centred, wrap-around, mixture, symmetric)"""
+
+    bl_idname = "sampling.measure_pattern"
+    bl_label = "Measure Discrepancies"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return active_pattern(context) is not None
+
+    @reports_errors
+    def execute(self, context):
+        from .live import pattern_points, store_measures
+
+        obj = active_pattern(context)
+        whole = pattern_points(obj.sampling_lab_pattern)[1]
+        if not store_measures(obj, whole, MEASURE_UP_TO):
+            raise ValueError(f"Points: discrepancies are measured up to {MEASURE_UP_TO} points here, this pattern "
+                             f"has {len(whole)} (./scripts/lab analyze measures any set)")
+        return {"FINISHED"}
+
+
+class SAMPLING_OT_add_gallery(bpy.types.Operator):
+    """Lay out every method of a family (or all) as live point clouds side by side, labelled; the gallery's
+    Points and Seed drive them all"""
+
+    bl_idname = "sampling.add_gallery"
+    bl_label = "Add Pattern Gallery"
+    bl_options = {"REGISTER", "UNDO"}
+
+    family: bpy.props.EnumProperty(name="Family", items=family_items(), default="ALL")
+    count: bpy.props.IntProperty(name="Points", default=256, min=1, max=1_000_000)
+    seed: bpy.props.IntProperty(name="Seed", default=0, min=0)
+
+    @reports_errors
+    def execute(self, context):
+        from .live import add_gallery
+
+        root = add_gallery(self.family, self.count, self.seed, context.scene)
+        if context.view_layer.objects.get(root.name) is not None:
+            context.view_layer.objects.active = root
+        refused = [o.name for o in root.children if o.sampling_lab_pattern.status]
+        self.report({"INFO"}, f"Sampling Lab: {len(root.children)} patterns in {root.name}"
+                              + (f" ({', '.join(refused)}: above their live size, see their status)" if refused
+                                 else ""))
         return {"FINISHED"}
 
 
@@ -88,6 +191,7 @@ class SAMPLING_OT_add_alias_scene(bpy.types.Operator):
 
     bl_idname = "sampling.add_alias_scene"
     bl_label = "Add Alias Scene"
+    bl_options = {"REGISTER", "UNDO"}
 
     scene_name: bpy.props.EnumProperty(name="Scene", items=scene_items)
 
@@ -96,8 +200,11 @@ class SAMPLING_OT_add_alias_scene(bpy.types.Operator):
         from .scene_builder import build_scene
 
         scene = build_scene(self.scene_name)
+        copy_settings(context.scene, scene)  # the user's settings follow (Output above all)
+        scene.sampling_lab.scene_name = self.scene_name
         if context.window is not None:
             context.window.scene = scene
+        self.report({"INFO"}, f"Sampling Lab: built {scene.name}; renders go to {output_dir(scene.sampling_lab)}")
         return {"FINISHED"}
 
 
@@ -106,6 +213,7 @@ class SAMPLING_OT_render(JobOperator, bpy.types.Operator):
 
     bl_idname = "sampling.render"
     bl_label = "Render with Pattern"
+    bl_options = {"UNDO"}
 
     def make_job(self, context):
         from ..core.render.render_job import RenderSpec, run_identity
@@ -118,10 +226,11 @@ class SAMPLING_OT_render(JobOperator, bpy.types.Operator):
         params = {k: v for k, v in method_params(s).items() if v is not None}
         spec = RenderSpec(scene=scene.name, method=s.method, spp=s.spp, mode=s.mode, filter=filter_name(s),
                           radius=s.filter_radius or None, seed=s.seed, width=width, height=height,
-                          frame=scene.frame_current, params=params).validate()
+                          frame=scene.frame_current, params=params, time_samples=time_samples(scene)).validate()
         evaluator = CyclesEvaluator(scene)  # raises ValueError without a camera
         identity = run_identity(spec, evaluator)
         self._out = run_folder_for(output_folder(s), identity)  # named by the run; never another run's folder
+        self._spec = spec
         return self._job(spec, evaluator, identity)
 
     def _job(self, spec, evaluator, identity):
@@ -134,9 +243,13 @@ class SAMPLING_OT_render(JobOperator, bpy.types.Operator):
                                   continue_hint="render again with the same settings to continue")
 
     def finish(self, context, state: RenderResult):
-        image = bpy.data.images.load(str(self._out / "image.png"), check_existing=False)
-        image.name = "Sampling Lab Result"
-        self.report({"INFO"}, f"Sampling Lab: {state.stats['samples']} samples -> {self._out}")
+        from .results import render_properties, result_image
+
+        props = render_properties(context.scene, self._spec, state.image)
+        image, shown = result_image(self._out / "image.png", "Sampling Lab Result", props)
+        rmse = f", RMSE {props['rmse']:.4g} ({props['rmse_reference']})" if "rmse" in props else ""
+        self.report({"INFO"}, f"Sampling Lab: {state.stats['samples']} samples{rmse} -> {self._out}"
+                              + (" (shown in the Image Editor)" if shown else ""))
 
 
 class SAMPLING_OT_render_comparison(JobOperator, bpy.types.Operator):
@@ -144,6 +257,7 @@ class SAMPLING_OT_render_comparison(JobOperator, bpy.types.Operator):
 
     bl_idname = "sampling.render_comparison"
     bl_label = "Render Comparison"
+    bl_options = {"UNDO"}
 
     def make_job(self, context):
         from ..core.scenes.scene_spec import load_scene
@@ -187,6 +301,7 @@ class SAMPLING_OT_build_board(bpy.types.Operator):
 
     bl_idname = "sampling.build_board"
     bl_label = "Build Board"
+    bl_options = {"REGISTER", "UNDO"}
 
     directory: bpy.props.StringProperty(name="Results Folder", subtype="DIR_PATH")
 
@@ -196,6 +311,7 @@ class SAMPLING_OT_build_board(bpy.types.Operator):
 
         folder = Path(bpy.path.abspath(self.directory or str(output_dir(settings(context)))))
         scene, placements, _ = build_board(folder)
+        copy_settings(context.scene, scene)  # the user's settings follow (Output above all)
         scene["sampling_lab_results"] = str(folder)
         if context.window is not None:
             context.window.scene = scene
@@ -230,27 +346,68 @@ class PresetOperator:
     preset: bpy.props.EnumProperty(name="Preset", items=preset_items)
 
 
-class SAMPLING_OT_classroom(PresetOperator, bpy.types.Operator):
-    """Run a classroom preset: one figure of the lecture as a PNG (moving ones also as MP4 and GIF)"""
+class SAMPLING_OT_classroom(PresetOperator, JobOperator, bpy.types.Operator):
+    """Run a classroom preset: one figure of the lecture as a PNG (moving ones also as MP4 and GIF); Esc cancels
+    between steps and leaves nothing written"""
 
     bl_idname = "sampling.classroom"
     bl_label = "Classroom Preset"
+    bl_options = {"UNDO"}
+    cancelled_text = "Sampling Lab: cancelled; nothing written"
 
-    @reports_errors
-    def execute(self, context):
-        from .classroom import run_preset
+    def make_job(self, context):
+        import tempfile
 
+        from ..core.figures.classroom import preset
+
+        self._title = preset(self.preset).title  # an unknown preset: its ValueError before any folder
         out = output_folder(settings(context), "classroom")
-        wm = context.window_manager
-        wm.progress_begin(0, 100)
-        try:  # the cursor shows each step of the preset (a frame, a tile)
-            path = run_preset(self.preset, out, progress=lambda done, total: wm.progress_update(100 * done // total))
+        return self._job(out, Path(tempfile.mkdtemp(prefix=f".{self.preset}-partial-", dir=out)))
+
+    def _job(self, out: Path, partial: Path):
+        """The preset written into a hidden folder inside Output/classroom, moved into place only when it is
+        complete: a cancel (or an error) leaves nothing of it behind."""
+        import os
+        import shutil
+
+        from .classroom import preset_steps
+
+        steps = preset_steps(self.preset, partial)
+        try:
+            while True:
+                try:
+                    done, total = next(steps)
+                except StopIteration as stop:
+                    figure = stop.value
+                    break
+                yield Progress(done, total, label=self._title)
+            for path in sorted(partial.iterdir()):
+                os.replace(path, out / path.name)  # files only (the figure, videos, .json, .blend): same disk
+            self._path = out / figure.name
         finally:
-            wm.progress_end()
-        image = bpy.data.images.load(str(path), check_existing=False)
-        image.name = f"Sampling Lab {self.preset}"
-        self.report({"INFO"}, f"Sampling Lab: wrote {path}")
-        return {"FINISHED"}
+            steps.close()  # cancelled: the preset stops, its scratch scenes removed
+            shutil.rmtree(partial, ignore_errors=True)
+
+    def finish(self, context, state):
+        from .results import result_image
+
+        record = json.loads((self._path.parent / f"{self.preset}.json").read_text())
+        image, shown = result_image(self._path, f"Sampling Lab {self.preset}", classroom_properties(self.preset,
+                                                                                                  record))
+        self.report({"INFO"}, f"Sampling Lab: wrote {self._path}" + (" (shown in the Image Editor)" if shown else ""))
+
+
+def classroom_properties(name: str, record: dict) -> dict:
+    """The custom properties of a preset's image: the preset, its live variant's method and spp, the RMSE of each
+    variant against the twin's reference."""
+    from ..core.figures.classroom import preset
+
+    p = preset(name)
+    shown = p.live or ({"method": p.method} if p.method else {})
+    props = {"preset": name, "method": shown.get("method", ""), "spp": int(shown.get("spp", 0))}
+    if record.get("errors"):
+        props["rmse"] = {label: float(v) for label, v in record["errors"].items()}
+    return props
 
 
 class SAMPLING_OT_classroom_open(PresetOperator, bpy.types.Operator):
@@ -258,6 +415,7 @@ class SAMPLING_OT_classroom_open(PresetOperator, bpy.types.Operator):
 
     bl_idname = "sampling.classroom_open"
     bl_label = "Open Classroom Scene"
+    bl_options = {"REGISTER", "UNDO"}
 
     @reports_errors
     def execute(self, context):
@@ -268,5 +426,6 @@ class SAMPLING_OT_classroom_open(PresetOperator, bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (SAMPLING_OT_add_pattern, SAMPLING_OT_add_alias_scene, SAMPLING_OT_render, SAMPLING_OT_render_comparison,
+classes = (SAMPLING_OT_add_pattern, SAMPLING_OT_regenerate_pattern, SAMPLING_OT_measure_pattern,
+           SAMPLING_OT_add_gallery, SAMPLING_OT_add_alias_scene, SAMPLING_OT_render, SAMPLING_OT_render_comparison,
            SAMPLING_OT_build_board, SAMPLING_OT_export_board, SAMPLING_OT_classroom, SAMPLING_OT_classroom_open)
