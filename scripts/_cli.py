@@ -197,26 +197,24 @@ def parse_params(items: list[str] | None) -> dict:
 
 
 def parse_int_list(text: str, name: str) -> list[int]:
-    try:
-        values = [int(v) for v in parse_list(text, name)]
-    except ValueError:
-        raise UsageError(f"{name} expects comma-separated integers, got {text!r}") from None
-    return values
+    """The core's list rule (addon.core.runs.request.parse_int_list): the UI refuses the same lists."""
+    from addon.core.runs.request import parse_int_list as parse
 
-
-MAX_LIST = 64
+    return _usage(parse, text, name)
 
 
 def parse_list(text: str, name: str) -> list[str]:
-    """Comma-separated names, none empty, no repeats, at most MAX_LIST."""
-    values = [v.strip() for v in str(text).split(",")]
-    if not text or any(not v for v in values):
-        raise UsageError(f"{name} expects comma-separated names without empty entries, got {text!r}")
-    if len(set(values)) != len(values):
-        raise UsageError(f"{name}: {text!r} repeats a value")
-    if len(values) > MAX_LIST:
-        raise UsageError(f"{name}: at most {MAX_LIST} values, got {len(values)}")
-    return values
+    """Comma-separated names, none empty, no repeats (addon.core.runs.request.parse_list, as the UI)."""
+    from addon.core.runs.request import parse_list as parse
+
+    return _usage(parse, text, name)
+
+
+def _usage(parse, text, name):
+    try:
+        return parse(text, name)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
 
 
 def check_int(value, name: str, lo: int, hi: int) -> int:

@@ -11,6 +11,7 @@ import bpy
 from ..core.render.contracts import Progress, RenderResult
 from .jobs import JobOperator, error_text
 from .properties import (
+    METHOD_MODE,
     PATTERN_SETTINGS,
     copy_group,
     copy_settings,
@@ -36,6 +37,12 @@ def reports_errors(execute):
             self.report({"ERROR"}, error_text(exc))
             return {"CANCELLED"}
     return run
+
+
+def asked_mode(s) -> str | None:
+    """The Decorrelation setting as a request's mode: None for "the method's own" (request.resolve_mode decides, as
+    render, compare and the study do)."""
+    return None if s.mode == METHOD_MODE else s.mode
 
 
 def output_folder(s, *parts: str) -> Path:
@@ -218,13 +225,15 @@ class SAMPLING_OT_render(JobOperator, bpy.types.Operator):
     def make_job(self, context):
         from ..core.render.render_job import RenderSpec, run_identity
         from ..core.render.run_folder import run_folder_for
+        from ..core.runs.request import resolve_mode
         from .evaluator import CyclesEvaluator, effective_resolution
 
         s = settings(context)
         scene = context.scene
         width, height = effective_resolution(scene)
         params = {k: v for k, v in method_params(s).items() if v is not None}
-        spec = RenderSpec(scene=scene.name, method=s.method, spp=s.spp, mode=s.mode, filter=filter_name(s),
+        spec = RenderSpec(scene=scene.name, method=s.method, spp=s.spp, mode=resolve_mode(s.method, asked_mode(s)),
+                          filter=filter_name(s),
                           radius=s.filter_radius or None, seed=s.seed, width=width, height=height,
                           frame=scene.frame_current, params=params, time_samples=time_samples(scene)).validate()
         evaluator = CyclesEvaluator(scene)  # raises ValueError without a camera
@@ -260,15 +269,13 @@ class SAMPLING_OT_render_comparison(JobOperator, bpy.types.Operator):
     bl_options = {"UNDO"}
 
     def make_job(self, context):
+        from ..core.runs.request import parse_int_list, parse_list
         from ..core.scenes.scene_spec import load_scene
         from ..core.study.comparison import check_plan
 
         s = settings(context)
-        methods = [m.strip() for m in s.compare_methods.split(",") if m.strip()]
-        try:
-            spps = [int(v) for v in s.compare_spp.split(",") if v.strip()]
-        except ValueError:
-            raise ValueError(f"spp list: expected comma-separated integers, got {s.compare_spp!r}") from None
+        methods = parse_list(s.compare_methods, "Methods")  # the CLI's list rule: the same lists refused
+        spps = parse_int_list(s.compare_spp, "SPP list")
         check_plan(methods, spps)
         spec = load_scene(s.scene_name)
         return self._run(spec, methods, spps, output_folder(s, f"compare_{spec.name}"), s)
@@ -283,7 +290,7 @@ class SAMPLING_OT_render_comparison(JobOperator, bpy.types.Operator):
             reference, how = reference_for(spec, ev)  # the one reference: same key as the CLI and the study
             write_reference(out, reference, how)
             total, self._lines = len(methods) * len(spps), []
-            for i, result in enumerate(run_comparison(spec.name, methods, spps, out, ev, reference, mode=s.mode,
+            for i, result in enumerate(run_comparison(spec.name, methods, spps, out, ev, reference, mode=asked_mode(s),
                                                       filter_name=filter_name(s), seed=s.seed, width=spec.width,
                                                       height=spec.height)):
                 self._lines.append(f"{result.spec['method']} {result.spec['spp']}: {result.timing.total:.2f} s")

@@ -21,7 +21,10 @@ from ..core.render.filters import FILTERS, MITCHELL_PREFIX
 from ..core.samplers.decorrelation import MODES
 from ..core.samplers.registry import METHODS, Method, Param
 
-_MODE_ITEMS = [(m, m.replace("_", " ").title(), f"Per-pixel decorrelation: {m}") for m in MODES]
+METHOD_MODE = "method"  # the method's own mode (addon.core.runs.request.resolve_mode): its default_mode, else shift
+_MODE_ITEMS = [(METHOD_MODE, "Method's Own", "The method's own decorrelation (regular: shared, sobol_owen: "
+                                             "independent, else shift), as render, compare and the study use")] + [
+    (m, m.replace("_", " ").title(), f"Per-pixel decorrelation: {m}") for m in MODES]
 _FILTER_ITEMS = [(f, f.replace("_", " ").title(), f"Reconstruction filter {f}") for f in FILTERS]
 UI_KINDS = (bool, int, float, str)  # Param kinds a property can hold (not arrays such as a density map)
 
@@ -271,7 +274,7 @@ class SamplingSettings(bpy.types.PropertyGroup):
     time_samples: bpy.props.IntProperty(name="Time Samples", default=1, min=1, max=1024, update=_time_samples_changed,
                                         description="Times within the frame's shutter each pixel is sampled at "
                                                     "(motion blur; 1: the frame's time)")
-    mode: bpy.props.EnumProperty(name="Decorrelation", items=_MODE_ITEMS, default="shift")
+    mode: bpy.props.EnumProperty(name="Decorrelation", items=_MODE_ITEMS, default=METHOD_MODE)
     filter: bpy.props.EnumProperty(name="Filter", items=_FILTER_ITEMS, default="box")
     filter_radius: bpy.props.FloatProperty(name="Filter Radius", default=0.0, min=0.0, max=8.0,
                                            description="Pixels (0: the filter's default)")
