@@ -9,8 +9,9 @@ import pytest
 from conftest import ROOT
 
 from addon.core.render.render_job import RenderSpec, finish, run_render
+from addon.core.scenes.kinds import SCENE_KINDS
 from addon.core.scenes.scene_spec import load_scene, scene_names
-from addon.core.scenes.twins import BOX_INTEGRALS, TwinEvaluator
+from addon.core.scenes.twins import TwinEvaluator
 
 # Per-scene value tolerance: every scene is flat colour regions (exact up to float32 colour
 # rounding, 1e-6) except the zone plate, whose cos(k r^2) Cycles evaluates in float32 with a
@@ -53,7 +54,7 @@ def test_cycles_matches_twin_at_10k_random_positions(name, fresh_blender):
         assert np.abs(later - ref).max() > 0.1
 
 
-@pytest.mark.parametrize("name", sorted(BOX_INTEGRALS))
+@pytest.mark.parametrize("name", sorted(k for k, v in SCENE_KINDS.items() if v.box_integral is not None))
 def test_jitter_1024_converges_to_exact_box_integral_and_1spp_aliases(name):
     """Threshold RMSE < 0.005: 32x32 jitter leaves a pixel error of about
     contrast * sqrt(K/6) / K^2 ~ 0.002 on an edge pixel (K = 32), far less in flat ones."""

@@ -167,9 +167,10 @@ def check_args(args):
 
 
 def run_study(args, out, scenes, methods, spps, resolution) -> int:
+    from addon.core.scenes.kinds import scene_kind
     from addon.core.scenes.scene_spec import content_hash, load_scene
     from addon.core.study.study_plots import write_plots
-    from addon.core.study.sweep import SMOOTH_KINDS, load_points, next_seeds, plan, point_stream, write_outputs
+    from addon.core.study.sweep import load_points, next_seeds, plan, point_stream, write_outputs
 
     store = out / "points.jsonl"
     hashes = {s: content_hash(s) for s in scenes}
@@ -211,7 +212,7 @@ def run_study(args, out, scenes, methods, spps, resolution) -> int:
         run_round(new, f" round {rounds + 1}")
     records = [finished[p.key] for p in points]
     # Outputs name a scene file by its stem (plot_<scene>.png, tables), as they name built-in scenes.
-    smooth = {s: load_scene(s).kind in SMOOTH_KINDS for s in scenes}  # published rates: smooth or with edges
+    smooth = {s: scene_kind(load_scene(s).kind).smooth for s in scenes}  # published rates: smooth or with edges
     stem = {s: os.path.splitext(os.path.basename(s))[0] if s.endswith(".toml") else s for s in scenes}
     records = [replace(r, scene=stem[r.scene]) for r in records]
     smooth = {stem[s]: v for s, v in smooth.items()}

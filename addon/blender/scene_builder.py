@@ -231,6 +231,7 @@ def _build_small_objects(scene, spec: SceneSpec):
         _frame_driver(obj, "location", 1, f"{cy!r}+{vy!r}*frame")
 
 
+# The built-in kinds' builders (kinds.SCENE_KINDS); a kind registered from outside brings its own.
 BUILDERS = {"checkerboard": _build_checkerboard, "fence": _build_fence,
             "moire": _top_down_builder(_moire_colour), "edge": _top_down_builder(_edge_colour),
             "zone_plate": _top_down_builder(_zone_plate_colour), "wagon_wheel": _build_wagon_wheel,
@@ -267,8 +268,11 @@ def _camera(scene, spec: SceneSpec):
 def build_scene(name_or_spec, scene=None):
     """Create (or fill) a Blender scene from a scene name, file or SceneSpec; returns the scene."""
     spec = name_or_spec if isinstance(name_or_spec, SceneSpec) else load_scene(name_or_spec)
-    if spec.kind not in BUILDERS:
-        raise ValueError(f"scene: kind {spec.kind!r} has no builder; have {', '.join(BUILDERS)}")
+    from ..core.scenes.kinds import scene_kind
+
+    builder = scene_kind(spec.kind).builder or BUILDERS.get(spec.kind)  # a registered kind brings its own
+    if builder is None:
+        raise ValueError(f"scene: kind {spec.kind!r} has no Cycles builder; have {', '.join(BUILDERS)}")
     scene = scene or bpy.data.scenes.new(f"SamplingLab {spec.name}")
     r = scene.render
     r.engine = "CYCLES"
@@ -287,7 +291,7 @@ def build_scene(name_or_spec, scene=None):
         aov.name, aov.type = SIGNATURE_AOV, "VALUE"
     _world(scene, spec.params.get("background", (0.0, 0.0, 0.0)))
     _camera(scene, spec)
-    BUILDERS[spec.kind](scene, spec)
+    builder(scene, spec)
     scene.frame_set(spec.frame)
     scene["sampling_lab_scene"] = spec.name
     return scene

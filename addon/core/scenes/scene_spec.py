@@ -198,10 +198,8 @@ def _pair(lo=None, hi=None, **kw):
     return Field("float", 2, lo, hi, **kw)
 
 
-KINDS = ("checkerboard", "fence", "moire", "edge", "zone_plate", "wagon_wheel", "small_objects")
-
 TOP_SCHEMA = {
-    "kind": Field("str", choices=KINDS),
+    "kind": Field("str"),  # one of kinds.SCENE_KINDS (checked in validate_scene: kinds may be added)
     "title": Field("str", required=False),
     "resolution": Field("int", 2, 1, MAX_SIDE),
     "frame": Field("int", None, -MAX_FRAME, MAX_FRAME, required=False),
@@ -219,7 +217,7 @@ CAMERA_SCHEMA = {
     "shift": _pair(-10, 10, required=False),
 }
 
-PARAMS_SCHEMA = {
+PARAMS_SCHEMA = {  # the built-in kinds' schemas (kinds.py registers each with its twin)
     "checkerboard": {"square": _f(1e-6, 1e6, required=False), "extent": _f(1e-3, 1e7, required=False),
                      "color_a": _rgb(), "color_b": _rgb(), "background": _rgb(required=False)},
     "fence": {"period": _f(1e-6, 1e6), "plank": _f(0.0, 1.0), "height": _f(1e-6, 1e6), "length": _f(1e-6, 1e7),
@@ -260,11 +258,15 @@ def validate_scene(data: dict, file: str = "<scene>") -> dict:
     tables = {"camera": CAMERA_SCHEMA, "params": None}
     top = {k: v for k, v in data.items() if k not in tables}
     _check_table(top, TOP_SCHEMA, "", file)
+    from .kinds import SCENE_KINDS
+
+    if data["kind"] not in SCENE_KINDS:
+        raise ValueError(f"scene: {file}: kind must be one of {', '.join(SCENE_KINDS)}, got {data['kind']!r}")
     for key in ("camera", "params"):
         if key not in data:
             raise ValueError(f"scene: {file}: missing table [{key}]")
     _check_table(data["camera"], CAMERA_SCHEMA, "camera", file)
-    _check_table(data["params"], PARAMS_SCHEMA[data["kind"]], "params", file)
+    _check_table(data["params"], SCENE_KINDS[data["kind"]].params, "params", file)
     if "frame_range" in data and data["frame_range"][0] > data["frame_range"][1]:
         raise ValueError(f"scene: {file}: frame_range must be [first, last] with first <= last, "
                          f"got {data['frame_range']}")

@@ -348,13 +348,6 @@ def small_objects_ids(spec, x, y, t):
     return _ids(obj, (obj > 0) * 1)
 
 
-TWINS = {"checkerboard": checkerboard, "fence": fence, "moire": moire, "edge": edge,
-         "zone_plate": zone_plate, "wagon_wheel": wagon_wheel, "small_objects": small_objects}
-BOX_INTEGRALS = {"edge": edge_box_integral, "zone_plate": zone_plate_box_integral}
-TWIN_IDS = {"checkerboard": checkerboard_ids, "fence": fence_ids, "moire": moire_ids, "edge": edge_ids,
-            "zone_plate": one_object_ids, "wagon_wheel": wagon_wheel_ids, "small_objects": small_objects_ids}
-
-
 class TwinEvaluator:
     """The evaluator interface on a numpy image function: no Blender needed."""
 
@@ -362,8 +355,11 @@ class TwinEvaluator:
     capabilities = frozenset({"passes", "points", "ids", "box_integral"})  # render.contracts.CAPABILITIES
 
     def __init__(self, spec: SceneSpec):
-        if spec.kind not in TWINS:
-            raise ValueError(f"scene: no analytic twin for kind {spec.kind!r}; have {', '.join(TWINS)}")
+        from .kinds import SCENE_KINDS
+
+        if spec.kind not in SCENE_KINDS:
+            raise ValueError(f"scene: no analytic twin for kind {spec.kind!r}; have {', '.join(SCENE_KINDS)}")
+        self.kind_of = SCENE_KINDS[spec.kind]  # the registry's entry: twin, ids, box integral
         self.spec = spec
         self.width, self.height = spec.width, spec.height
         self.timing = {"twin": 0.0}
@@ -375,7 +371,7 @@ class TwinEvaluator:
         return False
 
     def values(self, x, y, t=0.0):
-        return TWINS[self.spec.kind](self.spec, np.asarray(x, float), np.asarray(y, float), t)
+        return self.kind_of.twin(self.spec, np.asarray(x, float), np.asarray(y, float), t)
 
     def passes_per_batch(self) -> int:
         return max(1, (1 << 22) // (self.width * self.height))
@@ -397,9 +393,11 @@ class TwinEvaluator:
         values = self.values(x, y, t)
         if not with_ids:
             return values
-        return values, TWIN_IDS[self.spec.kind](self.spec, np.asarray(x, float), np.asarray(y, float), t)
+        if self.kind_of.ids is None:
+            raise ValueError(f"criterion: the {self.spec.kind} twin has no object ids; use contrast or gradient")
+        return values, self.kind_of.ids(self.spec, np.asarray(x, float), np.asarray(y, float), t)
 
     def box_integral(self) -> np.ndarray | None:
-        fn = BOX_INTEGRALS.get(self.spec.kind)
+        fn = self.kind_of.box_integral
         return None if fn is None else fn(self.spec)
 

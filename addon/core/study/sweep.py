@@ -464,10 +464,6 @@ def literature_lines(records: list[StudyRecord], spps=(4, 16, 64, 256)) -> list[
     return lines if found else []
 
 
-# Scene kinds whose image is smooth (no edges): the published rates a slope is held against are the smooth ones.
-SMOOTH_KINDS = ("zone_plate",)
-
-
 def published_slope(method_name: str, smooth: bool) -> float | None:
     """The published RMSE rate (Pilleboue et al. 2015: half the variance rate) of a row on a smooth or a
     discontinuous image, where the paper gives one (random -0.5, jitter -0.75 with edges / -1 smooth)."""
