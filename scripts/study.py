@@ -21,7 +21,6 @@ from __future__ import annotations
 import json
 import os
 import sys
-from dataclasses import replace
 
 import _cli
 
@@ -76,12 +75,7 @@ def run_dask(points, sink, bar, workers: int, scheduler: str | None):
             cluster.close()
 
 
-def run_points(args, todo, finished, sink_file, total) -> None:
-    def sink(record):
-        finished[record.key] = record
-        sink_file.write(json.dumps(record.as_json()) + "\n")
-        sink_file.flush()
-
+def run_points(args, todo, sink, total) -> None:
     with _cli.progress_bar(total, "study", "point", initial=total - len(todo)) as bar:
         if args.workers > 0 or args.scheduler:
             run_dask(todo, sink, bar, args.workers or 2, args.scheduler)
@@ -167,57 +161,14 @@ def check_args(args):
 
 
 def run_study(args, out, scenes, methods, spps, resolution) -> int:
-    from addon.core.scenes.kinds import scene_kind
-    from addon.core.scenes.scene_spec import content_hash, load_scene
+    from addon.core.study.driver import StudyRequest, run_study, study_outputs
     from addon.core.study.study_plots import write_plots
-    from addon.core.study.sweep import load_points, next_seeds, plan, point_stream, write_outputs
 
-    store = out / "points.jsonl"
-    hashes = {s: content_hash(s) for s in scenes}
-    stored = load_points(store)
-    finished: dict = {}
-
-    def run_round(points, label: str) -> None:
-        planned = {p.key: p for p in points}
-        # A finished point of the plan is reused only if its scene file and its method's stream are unchanged
-        # (older points without a hash are redone; points from before streams were recorded count as stream 1).
-        for r in stored:
-            if r.key in planned and r.key not in finished and \
-                    (r.scene_hash, r.stream) == (hashes[planned[r.key].scene], point_stream(r.method)):
-                finished[r.key] = r
-        todo = [p for p in points if p.key not in finished]
-        total = len(points)
-        print(f"==> study{label}: {total} points, {total - len(todo)} already done, {len(todo)} to run",
-              file=sys.stderr)
-        try:
-            with open(store, "a") as sink_file:
-                run_points(args, todo, finished, sink_file, total)
-        except KeyboardInterrupt:
-            raise KeyboardInterrupt(f"{len(finished)} finished points are kept in {store}; rerun to continue") from None
-
-    fixed = args.seeds
-    points = plan(scenes, methods, spps, fixed if fixed is not None else min(MIN_SEEDS, args.max_seeds),
-                  args.evaluator, args.mode, resolution)
-    run_round(points, "")
-    rounds = 0
-    while fixed is None:
-        want = next_seeds([finished[p.key] for p in points], args.precision, args.max_seeds)
-        if not want:
-            break
-        rounds += 1
-        more = plan(scenes, methods, spps, want, args.evaluator, args.mode, resolution)
-        new = [p for p in more if p.key not in {q.key for q in points}]
-        points += new
-        print(f"==> {len(want)} cells wider than {args.precision:.0%}: {len(new)} more seeds", file=sys.stderr)
-        run_round(new, f" round {rounds + 1}")
-    records = [finished[p.key] for p in points]
-    # Outputs name a scene file by its stem (plot_<scene>.png, tables), as they name built-in scenes.
-    smooth = {s: scene_kind(load_scene(s).kind).smooth for s in scenes}  # published rates: smooth or with edges
-    stem = {s: os.path.splitext(os.path.basename(s))[0] if s.endswith(".toml") else s for s in scenes}
-    records = [replace(r, scene=stem[r.scene]) for r in records]
-    smooth = {stem[s]: v for s, v in smooth.items()}
-    summary = write_outputs(records, out, args.target, precision=args.precision, max_seeds=args.max_seeds,
-                            fixed_seeds=fixed, fit_spp=args.fit_range, smooth=smooth)
+    req = StudyRequest(tuple(scenes), tuple(methods), tuple(spps), args.evaluator, args.mode, resolution, args.seeds,
+                       args.max_seeds, args.precision, args.fit_range, args.target)
+    records = run_study(req, out / "points.jsonl", lambda todo, sink, total: run_points(args, todo, sink, total),
+                        lambda line: print(line, file=sys.stderr))
+    records, summary = study_outputs(req, records, out)
     write_plots(records, out, summary)
     print(json.dumps({"points": len(records), **summary.as_json()}, indent=1))
     return 0
