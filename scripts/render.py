@@ -13,7 +13,6 @@ from dataclasses import asdict
 from pathlib import Path
 
 import _cli
-import numpy as np
 
 from addon.core.render import filters
 from addon.core.render.render_job import RenderSpec
@@ -79,66 +78,18 @@ REFINEMENT = ("adaptive", "whitted")
 
 
 def parse_criteria(text: str) -> dict:
-    """'contrast,gradient:0.5' -> {'contrast': 1.0, 'gradient': 0.5}; weights finite and > 0."""
-    weights = {}
-    for item in _cli.parse_list(text or "contrast", "--criterion"):
-        name, colon, weight = item.partition(":")
-        try:
-            value = float(weight) if colon else 1.0
-        except ValueError:
-            value = float("nan")
-        if not (0.0 < value <= 1e6):
-            raise _cli.UsageError(f"--criterion: the weight of {name.strip()!r} must be a number in (0, 1e6], "
-                                  f"got {weight!r}")
-        weights[name.strip()] = value
-    return weights
+    from addon.core.refine.requests import parse_criteria as parse
+
+    return parse(text)
 
 
 def refinement_spec(args, width: int, height: int):
-    """The adaptive or Whitted spec, validated before any work."""
-    from addon.core.refine.adaptive import AdaptiveSpec
-    from addon.core.refine.whitted import WhittedSpec
+    """The adaptive or Whitted spec (addon.core.refine.requests), validated before any work."""
+    from addon.core.refine.requests import refinement_spec as make
 
-    _cli.check_float(args.threshold, "--threshold", 0.0, 1e6)
-    if args.method == "whitted":
-        return WhittedSpec(args.depth, args.threshold).validate()
-    _cli.check_int(args.budget, "--budget", 0, 1 << 34)
-    _cli.check_int(args.seed, "--seed", 0, (1 << 63) - 1)
-    _cli.named("--base", registry.method, args.base)
-    spec = AdaptiveSpec(base=args.base, initial=args.initial, max_spp=args.max_spp, budget=args.budget,
-                        threshold=args.threshold, criteria=parse_criteria(args.criterion), seed=args.seed,
-                        filter=args.filter)
-    spec.validate(width, height)
-    return spec
-
-
-def refinement(args, spec, evaluator, width, height, out: Path) -> dict:
-    """--method adaptive / whitted: only the requested samples are rendered."""
-    from addon.core.refine import refinement_outputs
-    from addon.core.refine.adaptive import adaptive_render, half_spp_image
-    from addon.core.refine.whitted import whitted_render
-    from addon.core.render.exr_io import write_png
-    from addon.core.render.render_job import finish
-
-    frame = args.frame
-    if args.method == "whitted":
-        final = finish(whitted_render(spec, evaluator, width, height, frame))
-        spp_map = final.sample_map
-    else:
-        final = finish(adaptive_render(spec, evaluator, width, height, frame))
-        spp_map = final.spp_map
-        one = np.asarray(evaluator.render_points(*_centres(width, height), frame))[:, :3].reshape(height, width, 3)
-        half = half_spp_image(evaluator, width, height, frame)
-        write_png(out / "figure.png", srgb8=refinement_outputs.four_panels(one, half, final.image, spp_map,
-                                                                           stats=final.stats()))
-    write_png(out / "spp_map.png", srgb8=refinement_outputs.resampling_map(spp_map))
-    return {"image": final.image, "stats": final.stats()}
-
-
-def _centres(width, height):
-    rows, cols = np.indices((height, width))
-    pix = np.stack([cols.ravel(), rows.ravel()], axis=1)
-    return pix, np.full((len(pix), 2), 0.5)
+    return make(args.method, width, height, threshold=args.threshold, depth=args.depth, base=args.base,
+                initial=args.initial, max_spp=args.max_spp, budget=args.budget, criterion=args.criterion,
+                seed=args.seed, filter=args.filter)
 
 
 DEFAULTS = {"spp": 16, "filter": "box", "seed": 0, "time_samples": 1, "base": "sobol", "criterion": "contrast",
@@ -240,7 +191,9 @@ def render_into(args, out: Path, res) -> int:
                         "scene": args.scene, "scene_hash": content_hash(args.scene),
                         "stream": stream_of(args.method), **evaluator_identity(evaluator)}
             check_not_another_run(out, identity)
-            result = refinement(args, rspec, evaluator, width, height, out)
+            from addon.core.refine.requests import run_refinement
+
+            result = run_refinement(args.method, rspec, evaluator, width, height, args.frame, out)
         record = {"method": args.method, "scene": args.scene, "stats": result["stats"],
                   "seconds": time.perf_counter() - t0}
         write_run(out, result["image"], identity, record)

@@ -269,7 +269,7 @@ class SAMPLING_OT_render_comparison(JobOperator, bpy.types.Operator):
     bl_options = {"UNDO"}
 
     def make_job(self, context):
-        from ..core.runs.request import parse_int_list, parse_list
+        from ..core.common.lists import parse_int_list, parse_list
         from ..core.scenes.scene_spec import load_scene
         from ..core.study.comparison import check_plan
 
