@@ -7,7 +7,10 @@
 
 The JSON holds the L2-star, centred, wrap-around, symmetric and mixture L2 discrepancies, spacing and (2-D) the
 star discrepancy, periodogram and pair correlation function g(r) (r in units of the hexagonal packing distance;
-random points give g ~ 1); --pcf-plot draws g(r) as a PNG. Measures that need 2-D points are listed under
+random points give g ~ 1), and the frontier measures (addon/core/measures/frontier.py): effective_nyquist and
+oscillation of the radial power spectrum as psa defines them (2-D, N <= 4096), t_value of a base-2 net (n = 2^m; d-D:
+the worst 2-D projection, every pair under t_value_pairs) and diaphony (Zinterhof, normalized as UTK: one point
+gives 1); --pcf-plot draws g(r) as a PNG. Measures that need 2-D points are listed under
 "omitted" (and said in one line on stderr) for other dimensions.
 
 A .csv holds one point a line, comma-separated numbers in [0, 1]; one header line (e.g. x,y) is

@@ -234,20 +234,29 @@ def periodogram(points, k_max: int = 32) -> dict:
 
 
 def analyze(points, toroidal: bool = False) -> dict:
-    """All measures that apply to the point set's dimension, as JSON-ready numbers."""
+    """All measures that apply to the point set's dimension, as JSON-ready numbers; with the frontier measures
+    (measures.frontier.frontier_measures: effective_nyquist, oscillation, t_value, t_value_pairs, diaphony)."""
+    from .frontier import frontier_measures
+
     x = _check_points(points)
     out = {"n": len(x), "dim": x.shape[1], "l2_star_discrepancy": l2_star_discrepancy(x), **l2_discrepancies(x),
            "min_distance": min_distance(x, toroidal)}
+    frontier = frontier_measures(x)
+    omitted = frontier.pop("omitted", {})
+    out.update(frontier)
     if x.shape[1] != 2:  # said, not silently left out
-        out["omitted"] = {k: f"needs 2-D points; this set is {x.shape[1]}-D" for k in TWO_D_MEASURES}
+        out["omitted"] = {k: f"needs 2-D points; this set is {x.shape[1]}-D" for k in TWO_D_MEASURES} | omitted
         return out
+    if omitted:
+        out["omitted"] = omitted
     out["pair_correlation"] = pair_correlation(x)
     out["rho"] = normalized_radius(x, toroidal)
     out["coverage_radius"] = coverage_radius(x, toroidal)
     if len(x) <= MAX_STAR_POINTS:
         out["star_discrepancy"] = star_discrepancy_2d(x)
     else:
-        out["omitted"] = {"star_discrepancy": f"exact only up to {MAX_STAR_POINTS} points; this set has {len(x)}"}
+        out["omitted"] = {"star_discrepancy": f"exact only up to {MAX_STAR_POINTS} points; this set has {len(x)}",
+                          **out.get("omitted", {})}
     spec = periodogram(x, 16)
     out["periodogram_radial_mean"] = spec["radial_mean"]
     out["periodogram_anisotropy_db"] = spec["anisotropy_db"]
@@ -255,7 +264,8 @@ def analyze(points, toroidal: bool = False) -> dict:
 
 
 TWO_D_MEASURES = ("pair_correlation", "rho", "coverage_radius", "star_discrepancy", "periodogram_radial_mean",
-                  "periodogram_anisotropy_db")  # what analyze() gives for 2-D sets only
+                  "periodogram_anisotropy_db", "effective_nyquist", "oscillation")  # what analyze() gives for 2-D
+# sets only
 
 
 LOW_FREQUENCY = 0.25  # cycles per pixel: the "low" band of an error image is |f| <= half of Nyquist
