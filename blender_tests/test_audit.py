@@ -146,7 +146,9 @@ def min_distance_of(points: np.ndarray, toroidal: bool) -> float:
 AUDITED = {"regular", "random", "jitter", "semijitter", "nrooks", "hammersley", "halton", "lp", "poisson",
            "best_candidate", "sobol", "sobol_owen", "pmj02", "pmj02bn",
            # audited in test_research.py, each from its definition
-           "fibonacci", "korobov", "lattice", "kronecker", "cmj", "oa_bose", "oa_bush", "faure"}
+           "fibonacci", "korobov", "lattice", "kronecker", "cmj", "oa_bose", "oa_bush", "faure",
+           # audited in test_samplers_optimized.py
+           "lloyd", "fpo"}
 
 
 def test_every_registered_method_has_an_audit():

@@ -163,6 +163,63 @@ def best_candidate_rows(quick, budget):
             yield row(f"best_candidate q=10 n={n}", t[n], t["naive"], reference, goal, rho=dmin_rho(res[n]))
 
 
+def optimized_rows(quick, budget):
+    """fpo and lloyd against naive references doing the same work: FPO's sweep point after point (the paper's
+    order, fpo.sweep_sequential) and Lloyd steps through scipy.spatial.Voronoi with one shoelace polygon per cell
+    (the audit's oracle), both for the same number of sweeps or steps; then one converged run of each, its rho
+    beside the published figure."""
+    from scipy.spatial import Voronoi
+
+    from addon.core.samplers import fpo, lloyd
+    from addon.core.samplers.poisson import hexagonal_distance
+
+    def rho(pts):
+        from scipy.spatial import cKDTree
+
+        pts = np.mod(pts, 1.0)
+        return float(cKDTree(pts, boxsize=1.0).query(pts, k=2)[0][:, 1].min() / hexagonal_distance(len(pts)))
+
+    def voronoi_step(x):
+        tiles = np.concatenate([x + (sx, sy) for sx in (0, -1, 1) for sy in (0, -1, 1)])
+        vor = Voronoi(tiles)
+        out = np.empty_like(x)
+        for i in range(len(x)):
+            poly = vor.vertices[vor.regions[vor.point_region[i]]]
+            poly = poly[np.argsort(np.arctan2(*(poly - poly.mean(0)).T[::-1]))]
+            px, py = poly[:, 0], poly[:, 1]
+            qx, qy = np.roll(px, -1), np.roll(py, -1)
+            cross = px * qy - qx * py
+            area = cross.sum() / 2
+            out[i] = ((px + qx) * cross).sum() / (6 * area), ((py + qy) * cross).sum() / (6 * area)
+        return np.mod(out, 1.0)
+
+    sweeps = 10 if quick else 30
+    for n in (256,) if quick else (256, 1024):
+        start = np.random.default_rng(0).random((n, 2))
+        t, res = side_by_side({"ours": lambda s=start: fpo.optimize(s, sweeps)[0],
+                               "naive": lambda s=start: fpo.optimize(s, sweeps, fpo.sweep_sequential)[0]}, budget)
+        wall, _, (done, count) = clock(lambda s=start: fpo.optimize(s))
+        naive = None
+        if not quick and n == 256:  # time to convergence, point by point (seconds at this size)
+            naive_s, _, (naive_done, naive_count) = clock(lambda s=start: fpo.optimize(s, None, fpo.sweep_sequential))
+            naive = {"s": naive_s, "sweeps": naive_count, "rho": rho(naive_done), "ratio": round(wall / naive_s, 3)}
+        yield row(f"fpo n={n}, {sweeps} sweeps", t["ours"], t["naive"], "fpo.sweep_sequential (the paper's "
+                  "point-by-point sweep), the same sweeps", rho_ours=rho(res["ours"]), rho_naive=rho(res["naive"]),
+                  converged={"s": wall, "sweeps": count, "rho": rho(done)}, converged_naive=naive, published_rho=0.93,
+                  published="Schloemer, Heck & Deussen 2011: rho ~ 0.93 (local and global FPO)")
+
+        def steps(x, k=sweeps):
+            for _ in range(k):
+                x = voronoi_step(x)
+            return x
+        t, res = side_by_side({"ours": lambda s=start: lloyd.relax(s, sweeps)[0], "naive": lambda s=start: steps(s)},
+                              budget)
+        wall, _, (done, count, _) = clock(lambda s=start: lloyd.relax(s))
+        yield row(f"lloyd n={n}, {sweeps} steps", t["ours"], t["naive"], "scipy.spatial.Voronoi + a shoelace "
+                  "polygon per cell, the same steps", max_difference=float(np.abs(res["ours"] - res["naive"]).max()),
+                  converged={"s": wall, "steps": count, "rho": rho(done)})
+
+
 def other_rows(budget):
     """The remaining methods at 10^6 x 2-D, against drawing as many uniform numbers with numpy."""
     for name in ("regular", "random", "jitter", "semijitter", "nrooks", "hammersley", "lp", "sobol"):
@@ -183,6 +240,7 @@ def main(args) -> int:
     records += list(sequence_rows(budget, max_m))
     records.append(poisson_row(args.quick))
     records += list(best_candidate_rows(args.quick, budget))
+    records += list(optimized_rows(args.quick, budget))
     records += list(other_rows(budget))
     _cli.print_json(records)
     return 0

@@ -18,7 +18,9 @@ from ..common.unit_interval import clamp_unit
 from . import best_candidate as _bc
 from . import cmj as _cmj
 from . import faure as _faure
+from . import fpo as _fpo
 from . import lattice as _lat
+from . import lloyd as _lloyd
 from . import orthogonal_array as _oa
 from . import owen as _owen
 from . import patterns as _p
@@ -210,6 +212,28 @@ METHODS: dict[str, Method] = {m.name: m for m in [
            look_for=(
                "the Poisson-disk look (a dark centre and one bright ring in the periodogram: blue "
                "noise), built one point at a time, so every prefix is itself well spread.")),
+    Method("lloyd", "Lloyd relaxation (CVT)",
+           "Uniform random points moved, all at once and again and again, to the centroids of their Voronoi cells on "
+           "the torus (Lloyd 1982): a centroidal Voronoi tessellation, converged by default",
+           _lloyd.lloyd,
+           params=(Param("iterations", int, None, 1, 10_000, "Lloyd steps (default: until no point moves more than "
+                         f"{_lloyd.CONVERGED:g} d_hex, at most {_lloyd.MAX_ITERATIONS})", optional=True),),
+           min_dim=2, max_dim=2, family="blue-noise", max_n=1 << 14, in_default_study=False,
+           look_for=(
+               "cells of almost equal size and shape, each point at its cell's centre: very even spacing (rho about "
+               "0.8) with patches of hexagonal order. The periodogram has a dark centre and a sharp bright ring, "
+               "sharper than Poisson disk's: the regularity that can show as faint aliasing.")),
+    Method("fpo", "Farthest-point optimization",
+           "Schloemer, Heck & Deussen 2011: each point in turn moves to the centre of the largest empty circle near "
+           "it, on the torus, until the minimum distance stops growing (rho about 0.93)",
+           _fpo.fpo,
+           params=(Param("iterations", int, None, 1, 10_000, "sweeps over all points (default: until the minimum "
+                         f"distance grows by less than {_fpo.CONVERGED:g} in {_fpo.WINDOW} sweeps)", optional=True),),
+           min_dim=2, max_dim=2, family="blue-noise", max_n=1 << 14, in_default_study=False,
+           look_for=(
+               "the largest minimum distance of any method here (rho about 0.93, dart throwing about 0.75) without "
+               "a lattice: the periodogram has a wide dark centre and a strong ring, and psa's effective Nyquist is "
+               "high.")),
     Method("sobol", "Sobol (scrambled)", "scipy's scrambled Sobol' (LMS + digital shift), Cycles' baseline",
            _rand.sobol, params=(_randomize("lms"),), progressive=True, max_dim=10, family="low-discrepancy",
            look_for=(
