@@ -262,11 +262,11 @@ def test_bush_stratifies_every_t_dimensional_projection(p, t, data, jitter, seed
 
 
 def test_orthogonal_arrays_name_the_allowed_n():
-    with pytest.raises(ValueError, match=r"n: oa_bose in 4-D needs n = p\^2 for a prime p >= dim - 1 "
-                                         r"\(nearest: 9, 25\), got 16"):
-        generate("oa_bose", 16, dim=4)
-    with pytest.raises(ValueError, match=r"n: oa_bush in 3-D needs n = p\^3 for a prime p >= dim"):
-        generate("oa_bush", 64, dim=3, strength=3)
+    with pytest.raises(ValueError, match=r"n: oa_bose in 4-D needs n = q\^2 for a prime q or a prime power q <= 256, "
+                                         r"q >= dim - 1 \(nearest: 25, 49\), got 36"):
+        generate("oa_bose", 36, dim=4)  # 16 = 4^2 is allowed since GF(4) (test_samplers_optimized.py)
+    with pytest.raises(ValueError, match=r"n: oa_bush in 3-D needs n = q\^3 for a prime q or a prime power"):
+        generate("oa_bush", 216, dim=3, strength=3)
     with pytest.raises(ValueError, match=r"n: fibonacci in 2-D needs n a Fibonacci number \(nearest: 55, 89\)"):
         generate("fibonacci", 64)
     assert nearest_n("oa_bush", 100, dim=3, strength=3) == 125 and nearest_n("fibonacci", 100) == 89
@@ -519,7 +519,7 @@ def test_integrate_script_table_and_json(tmp_path):
     assert done.returncode == 0 and done.stderr == "", done.stderr
     result = json.loads(done.stdout)
     assert set(result["methods"]) == {"random", "sobol:randomize=owen", "oa_bush:strength=2:jitter=false"}
-    assert result["methods"]["oa_bush:strength=2:jitter=false"]["n"] == [9, 25, 49, 121]  # the nearest p^2
+    assert result["methods"]["oa_bush:strength=2:jitter=false"]["n"] == [16, 25, 64, 121]  # the nearest q^2
     table = (tmp_path / "integrate.md").read_text()
     assert "| random |" in table and "-1 / -1" in table
     bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "integrate.py"), "--methods", "lp:randomize=x"],
@@ -636,19 +636,19 @@ def test_same_bits_on_every_line():
     h = hashlib.sha256()
     for name, p in rows:
         dim = 2 if name in ("fibonacci", "cmj") else 3
-        n = nearest_n(name, 100, dim, **p)
+        n = 121 if name == "oa_bose" else nearest_n(name, 100, dim, **p)  # 11^2 as pinned (9^2 is nearer since GF(q))
         h.update(generate(name, n, dim=dim, seed=5, **p).tobytes())
         h.update(generate_many(name, n, 3, dim=dim, seed=5, **p).tobytes())
     assert h.hexdigest()[:16] == "d8d77f6d62417d0e"
 
 
 def test_a_render_checks_n_with_the_methods_parameters(tmp_path):
-    """oa_bush's allowed spp depend on its strength: 27 spp is p^3 (strength 3), not p^2."""
+    """oa_bush's allowed spp depend on its strength: 27 spp is q^3 (strength 3), not q^2."""
     from addon.core.render.render_job import RenderSpec
 
     size = {"width": 8, "height": 6}
     RenderSpec(scene="edge", method="oa_bush", spp=27, params={"strength": 3}, **size).validate()
-    with pytest.raises(ValueError, match=r"spp: oa_bush in 2-D needs spp = p\^2"):  # a render's count is its spp
+    with pytest.raises(ValueError, match=r"spp: oa_bush in 2-D needs spp = q\^2"):  # a render's count is its spp
         RenderSpec(scene="edge", method="oa_bush", spp=27, **size).validate()
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "render.py"), "--scene", "edge", "--method",
                            "oa_bush", "--spp", "27", "--param", "strength=3", "--filter", "mitchell:0,0.5",

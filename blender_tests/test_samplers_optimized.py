@@ -109,3 +109,103 @@ def test_fpo_iterations_and_refusals():
     assert normalized_radius(generate("fpo", 64, seed=2), True) > normalized_radius(one, True)
     with pytest.raises(ValueError, match=r"iterations: fpo allows \[1, 10000\], got -1"):
         generate("fpo", 64, iterations=-1)
+
+
+# ---------------------------------------------------------------- orthogonal arrays over GF(p^k)
+
+PRIME_POWERS = [4, 8, 9, 16, 25, 27, 32, 49, 64, 81, 121, 125, 128]
+
+
+def brute_poly_mul(a: int, b: int, p: int, k: int, f: list[int]) -> int:
+    """a * b in GF(p^k): the digits as polynomials over GF(p), multiplied term by term, divided by f (monic)."""
+    da = [(a // p**i) % p for i in range(k)]
+    db = [(b // p**i) % p for i in range(k)]
+    prod = [0] * (2 * k - 1)
+    for i, x in enumerate(da):
+        for j, y in enumerate(db):
+            prod[i + j] = (prod[i + j] + x * y) % p
+    for m in range(2 * k - 2, k - 1, -1):
+        c = prod[m]
+        for i in range(k + 1):
+            prod[m - k + i] = (prod[m - k + i] - c * f[i]) % p
+    return sum(v * p**i for i, v in enumerate(prod[:k]))
+
+
+@pytest.mark.parametrize("q", PRIME_POWERS)
+def test_galois_field_tables_are_the_field(q):
+    from addon.core.samplers import galois_field as gf
+
+    p, k = gf.factor_prime_power(q)
+    add, mul = gf.tables(q)
+    f = gf.irreducible(p, k)
+    rng = np.random.default_rng(q)
+    for a, b in rng.integers(0, q, size=(300, 2)).tolist():
+        da, db = [(a // p**i) % p for i in range(k)], [(b // p**i) % p for i in range(k)]
+        assert add[a, b] == sum(((x + y) % p) * p**i for i, (x, y) in enumerate(zip(da, db)))
+        assert mul[a, b] == brute_poly_mul(a, b, p, k, f)
+    # A field: every non-zero element has an inverse (each row a permutation), 0 and 1 behave, distributive.
+    assert all(sorted(mul[a, 1:]) == list(range(1, q)) for a in range(1, q))
+    assert (mul[0] == 0).all() and (mul[1] == np.arange(q)).all() and (add[0] == np.arange(q)).all()
+    a, b, c = rng.integers(0, q, size=(3, 500))
+    assert (mul[a, add[b, c]] == add[mul[a, b], mul[a, c]]).all() and (mul[a, mul[b, c]] == mul[mul[a, b], c]).all()
+
+
+def assert_strength_q(pts: np.ndarray, q: int, t: int) -> None:
+    """Every t columns hold each cell of the q^t grid N / q^t times (counted with exact fractions), and every
+    column is N-rooks."""
+    import itertools
+    from fractions import Fraction
+
+    n, dim = pts.shape
+    cells = np.array([[math.floor(Fraction(float(v)) * q) for v in row] for row in pts])
+    strength = min(t, dim)
+    for cols in itertools.combinations(range(dim), strength):
+        counts: dict = {}
+        for key in map(tuple, cells[:, cols]):
+            counts[key] = counts.get(key, 0) + 1
+        assert len(counts) == q**strength and set(counts.values()) == {n // q**strength}, cols
+    for j in range(dim):
+        assert sorted(math.floor(Fraction(float(v)) * n) for v in pts[:, j]) == list(range(n))
+
+
+@AUDIT
+@given(q=st.sampled_from([4, 8, 9, 16, 25, 27]), data=st.data(), jitter=st.booleans(), seed=seeds)
+def test_bose_over_prime_powers_has_strength_2(q, data, jitter, seed):
+    dim = data.draw(st.integers(1, min(10, q + 1)))
+    assert_strength_q(generate("oa_bose", q * q, dim=dim, seed=seed, jitter=jitter), q, 2)
+
+
+@pytest.mark.parametrize("q", [4, 8, 9])
+def test_bose_at_q_plus_1_dimensions_keeps_the_last_column(q):
+    assert_strength_q(generate("oa_bose", q * q, dim=q + 1, seed=q), q, 2)
+
+
+@pytest.mark.parametrize("q", [16, 25, 27, 32])
+def test_bose_array_has_every_pair_in_all_q_plus_1_columns(q):
+    from addon.core.samplers.orthogonal_array import bose_array
+
+    levels, sub = bose_array(q, q + 1)
+    for i in range(q + 1):
+        for j in range(i + 1, q + 1):
+            assert len(set(zip(levels[:, i].tolist(), levels[:, j].tolist()))) == q * q, (i, j)
+        # the substratum tells apart the q rows of each level
+        assert len(set(zip(levels[:, i].tolist(), sub[:, i].tolist()))) == q * q, i
+
+
+@AUDIT
+@given(q=st.sampled_from([4, 8, 9]), t=st.integers(2, 4), data=st.data(), jitter=st.booleans(), seed=seeds)
+def test_bush_over_prime_powers_has_strength_t(q, t, data, jitter, seed):
+    if q**t > 5000:
+        t = 2
+    dim = data.draw(st.integers(1, min(10, q)))
+    assert_strength_q(generate("oa_bush", q**t, dim=dim, seed=seed, strength=t, jitter=jitter), q, t)
+
+
+def test_orthogonal_arrays_refuse_other_orders_naming_the_nearest():
+    with pytest.raises(ValueError, match=r"n: oa_bose in 3-D needs n = q\^2 for a prime q or a prime power q <= "
+                                         r"256, q >= dim - 1 \(nearest: 25, 49\), got 36"):
+        generate("oa_bose", 36, dim=3)
+    with pytest.raises(ValueError, match=r"n: oa_bush in 3-D needs n = q\^3 .* \(nearest: 64, 125\), got 100"):
+        generate("oa_bush", 100, dim=3, strength=3)
+    with pytest.raises(ValueError, match=r"\(nearest: 256, 289\), got 260"):  # 16^2 and 17^2
+        generate("oa_bose", 260)

@@ -112,7 +112,7 @@ def fit_slope(ns, mse) -> tuple[float, float]:
 
 
 def allowed_ns(method: str, ns, **params) -> list[int]:
-    """The sample counts a method takes nearest to the asked ones (jitter: squares; oa_bose: p^2), ascending."""
+    """The sample counts a method takes nearest to the asked ones (jitter: squares; oa_bose: q^2), ascending."""
     return sorted({nearest_n(method, int(n), 2, **params) for n in ns})
 
 

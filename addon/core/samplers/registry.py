@@ -304,19 +304,21 @@ METHODS: dict[str, Method] = {m.name: m for m in [
                "between rows: like jitter but more even. The periodogram is dark near the centre and along both "
                "axes.")),
     Method("oa_bose", "Orthogonal array (Bose, strength 2)",
-           "Jarosz et al. 2019: every 2-D projection stratified on the p x p grid, 1-D N-rooks; n = p^2",
+           "Jarosz et al. 2019: every 2-D projection stratified on the q x q grid, 1-D N-rooks; n = q^2 for a prime or "
+           "a prime power q (arithmetic in GF(q)), up to q + 1 dimensions",
            _oa.bose, params=(_JITTER,), n_rule="listed", n_values=_oa.bose_n_values, family="stratified",
            in_default_study=False,
            look_for=(
-               "one point in every p x p cell of every pair of dimensions (project a 3-D set onto other dimensions) "
+               "one point in every q x q cell of every pair of dimensions (project a 3-D set onto other dimensions) "
                "and in every 1/N row and column: CMJ's strata in each 2-D view; a dark periodogram centre and axes.")),
     Method("oa_bush", "Orthogonal array (Bush, strength t)",
-           "Jarosz et al. 2019: every t-D projection stratified on the p^t grid, 1-D N-rooks; n = p^t",
+           "Jarosz et al. 2019: every t-D projection stratified on the q^t grid, 1-D N-rooks; n = q^t for a prime or "
+           "a prime power q (GF(q)), up to q dimensions",
            _oa.bush, params=(Param("strength", int, 2, 2, 8, "t: every t-dimensional projection is stratified"),
                              _JITTER),
            n_rule="listed", n_values=_oa.bush_n_values, family="stratified", in_default_study=False,
            look_for=(
-               "strata in every t-dimensional projection on the p^t grid and one point per 1/N row in 1-D: with t = "
+               "strata in every t-dimensional projection on the q^t grid and one point per 1/N row in 1-D: with t = "
                "2 like Bose; with a larger t each 2-D view has several points per cell, so it looks closer to "
                "N-rooks.")),
     Method("faure", "Faure", "(0, s)-sequence in base b = the smallest prime >= dim (Pascal-matrix generators)",
