@@ -209,3 +209,138 @@ def test_orthogonal_arrays_refuse_other_orders_naming_the_nearest():
         generate("oa_bush", 100, dim=3, strength=3)
     with pytest.raises(ValueError, match=r"\(nearest: 256, 289\), got 260"):  # 16^2 and 17^2
         generate("oa_bose", 260)
+
+
+# ---------------------------------------------------------------- the disc
+
+def test_concentric_map_is_shirley_chiu_and_its_inverse():
+    from addon.core.samplers import domain
+
+    # Shirley & Chiu's map by hand at a few points: the square's centre, mid-edges and a diagonal.
+    cases = {(0.5, 0.5): (0.5, 0.5), (1.0, 0.5): (1.0, 0.5), (0.5, 1.0): (0.5, 1.0), (0.0, 0.5): (0.0, 0.5),
+             (0.75, 0.75): (0.5 + 0.25 * math.cos(math.pi / 4), 0.5 + 0.25 * math.sin(math.pi / 4))}
+    for (u, v), want in cases.items():
+        assert np.allclose(domain.concentric(np.array([[u, v]]))[0], want, atol=1e-15), (u, v)
+    x = np.random.default_rng(3).random((20000, 3))
+    y = domain.concentric(x)
+    assert domain.inside_disc(y).all() and np.array_equal(y[:, 2], x[:, 2])  # only dims 0 and 1 are mapped
+    assert np.abs(domain.inverse_concentric(y) - x).max() < 1e-12
+
+
+@given(seed=seeds)
+@settings(max_examples=5, deadline=None)
+def test_the_concentric_map_keeps_areas(seed):
+    """Uniform points in the square land uniformly in the disc: chi^2 over 8 equal-area annuli x 12 sectors."""
+    from scipy.stats import chisquare
+
+    from addon.core.samplers import domain
+
+    pts = domain.concentric(np.random.default_rng(seed).random((48000, 2)))
+    r = np.hypot(pts[:, 0] - 0.5, pts[:, 1] - 0.5) / 0.5
+    ring = np.minimum((r * r * 8).astype(int), 7)  # equal areas: r^2 uniform
+    sector = np.minimum(((np.arctan2(pts[:, 1] - 0.5, pts[:, 0] - 0.5) + math.pi) / (2 * math.pi) * 12).astype(int),
+                        11)
+    counts = np.bincount(ring * 12 + sector, minlength=96)
+    assert chisquare(counts).pvalue > 1e-4
+
+
+def test_jitter_strata_map_to_equal_area_cells_of_the_disc():
+    """Each stratum of a K x K jitter maps to a disc cell of area pi / (4 K^2) (its boundary mapped, shoelace) and
+    each jittered point lands in its own stratum's cell."""
+    from addon.core.samplers import domain
+
+    k = 6
+    t = np.linspace(0, 1, 200, endpoint=False)
+    zero, one = 0 * t, 1 + 0 * t
+    edge = np.concatenate([np.stack(side, 1) for side in ((t, zero), (one, t), (1 - t, one), (zero, 1 - t))])
+    for i in range(k):
+        for j in range(k):
+            cell = domain.concentric((edge + (i, j)) / k)
+            x, y = cell[:, 0], cell[:, 1]
+            area = abs(np.dot(x, np.roll(y, -1)) - np.dot(y, np.roll(x, -1))) / 2
+            assert area == pytest.approx(math.pi / (4 * k * k), rel=2e-3), (i, j)
+    pts = generate("jitter", k * k, seed=4, domain="disc")
+    back = domain.inverse_concentric(pts)
+    assert len({(int(a * k), int(b * k)) for a, b in back}) == k * k
+
+
+@settings(AUDIT, max_examples=5)
+@given(n=st.sampled_from([50, 200, 400]), seed=seeds)
+def test_native_poisson_keeps_its_radius_in_the_disc(n, seed):
+    from scipy.spatial.distance import pdist
+
+    from addon.core.samplers import domain
+
+    pts = generate("poisson", n, seed=seed, domain="disc")
+    radius = 0.7 * domain.disc_hexagonal_distance(n)
+    assert len(pts) == n and domain.inside_disc(pts).all()
+    assert pdist(pts).min() >= radius * (1 - 1e-12)
+    full = generate("poisson", None, seed=seed, domain="disc", radius=0.05)  # a maximal fill of the disc
+    assert domain.inside_disc(full).all() and pdist(full).min() >= 0.05 * (1 - 1e-12)
+    probe = domain.uniform_in_disc(np.random.default_rng(seed), 4000)
+    gaps = np.sqrt(((probe[:, None, :] - full[None, :, :]) ** 2).sum(-1)).min(1)
+    assert gaps.max() < 0.05  # every spot of the disc is within r of a point
+
+
+def test_native_best_candidate_in_the_disc_is_mitchells_search():
+    from addon.core.samplers import domain
+
+    n, q = 150, 10
+    rng = np.random.default_rng(9)
+    want = np.empty((n, 2))
+    want[0] = domain.uniform_in_disc(rng, 1)[0]
+    for k in range(1, n):
+        cand = domain.uniform_in_disc(rng, k * q)
+        d2 = ((cand[:, None, :] - want[None, :k, :]) ** 2).sum(-1).min(1)
+        want[k] = cand[np.argmax(d2)]
+    got = generate("best_candidate", n, seed=9, domain="disc")
+    assert np.array_equal(got, want)
+
+
+def test_domain_disc_for_every_method_and_its_refusals():
+    from addon.core.samplers import domain
+    from addon.core.samplers.registry import METHODS, generate_many, nearest_n
+
+    for name, m in METHODS.items():
+        if m.max_dim < 2 or name in ("fpo", "lloyd", "best_candidate", "poisson"):
+            continue
+        n = nearest_n(name, 16)
+        pts = generate(name, n, seed=3, domain="disc")
+        assert domain.inside_disc(pts).all() and np.array_equal(pts, generate(name, n, seed=3, domain="disc")), name
+    many = generate_many("jitter", 16, 4, seed=2, domain="disc")
+    assert many.shape == (4, 16, 2) and domain.inside_disc(many.reshape(-1, 2)).all()
+    with pytest.raises(ValueError, match=r"domain: one of square, disc, got 'ball'"):
+        generate("random", 8, domain="ball")
+    with pytest.raises(ValueError, match=r"domain: disc needs dim >= 2"):
+        generate("random", 8, dim=1, domain="disc")
+    with pytest.raises(ValueError, match=r"toroidal: the disc has no wrap-around"):
+        generate("poisson", 8, domain="disc", toroidal=True)
+    with pytest.raises(ValueError, match=r"domain: best_candidate runs natively in the disc in 2-D only"):
+        generate("best_candidate", 8, dim=3, domain="disc")
+
+
+def test_patterns_and_analyze_scripts_take_domain_disc(tmp_path):
+    import json
+    import subprocess
+    import sys
+
+    from conftest import ROOT
+
+    out = tmp_path / "s.npy"
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "patterns.py"), "sobol", "--n", "256", "--domain",
+                           "disc", "--out", str(out)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    pts = np.load(out)
+    assert np.array_equal(pts, generate("sobol", 256, domain="disc"))
+    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "analyze.py"), str(out), "--domain", "disc"],
+                          capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    assert result["domain"] == "disc" and "square preimage" in result["measured_on"]
+    assert result["t_value"] == 0  # the preimage is the (0, 8, 2)-net
+    assert "pair_correlation" in result["omitted"] and "coverage_radius" not in result
+    np.save(tmp_path / "sq.npy", generate("random", 64, seed=1))
+    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "analyze.py"), str(tmp_path / "sq.npy"), "--domain",
+                          "disc"], capture_output=True, text=True)
+    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "domain disc needs dimensions 0, 1 in the disc" in \
+        bad.stderr

@@ -4,6 +4,7 @@
   ./scripts/lab analyze out/halton.npy
   ./scripts/lab analyze out/halton.npy --toroidal
   ./scripts/lab analyze out/poisson.npy --pcf-plot out/poisson_pcf.png
+  ./scripts/lab analyze out/poisson_disc.npy --domain disc
 
 The JSON holds the L2-star, centred, wrap-around, symmetric and mixture L2 discrepancies, spacing and (2-D) the
 star discrepancy, periodogram and pair correlation function g(r) (r in units of the hexagonal packing distance;
@@ -12,6 +13,11 @@ oscillation of the radial power spectrum as psa defines them (2-D, N <= 4096), t
 the worst 2-D projection, every pair under t_value_pairs) and diaphony (Zinterhof, normalized as UTK: one point
 gives 1); --pcf-plot draws g(r) as a PNG. Measures that need 2-D points are listed under
 "omitted" (and said in one line on stderr) for other dimensions.
+
+--domain disc: a set in the disc of radius 0.5 centred at (0.5, 0.5) (patterns --domain disc). The JSON's
+"measured_on" says what each measure is of: discrepancies, t_value, diaphony and the spectrum measures of the
+inverse concentric map's preimage in the unit square; min_distance and rho of the disc set (rho against d_hex of
+the disc's area); the pair correlation and coverage radius are omitted.
 
 A .csv holds one point a line, comma-separated numbers in [0, 1]; one header line (e.g. x,y) is
 allowed. The first bad line (not a number, NaN, outside [0, 1], a different count) is named.
@@ -93,10 +99,13 @@ def main(args, prog: str = "analyze") -> int:
     path = _cli.in_file(args.file, (".npy", ".csv"), "FILE")
     points = load_points(path)
     try:
-        result = analyze(points, toroidal=args.toroidal)
+        result = analyze(points, toroidal=args.toroidal, domain=getattr(args, "domain", "square"))
     except ValueError as exc:
         raise _cli.UsageError(f"FILE: {path}: {exc}") from None
     if args.pcf_plot:
+        if result.get("domain") == "disc":
+            raise _cli.UsageError("--pcf-plot: the pair correlation is of sets in the unit torus; not computed with "
+                                  "--domain disc")
         if "pair_correlation" not in result:
             raise _cli.UsageError(f"--pcf-plot: the pair correlation is 2-D only; {path} is {points.shape[1]}-D")
         plot_pcf(result["pair_correlation"], _cli.out_file(args.pcf_plot, (".png",), "--pcf-plot"), path.stem)
@@ -131,4 +140,6 @@ if __name__ == "__main__":
                                                 "allowed)")
     p.add_argument("--toroidal", action="store_true", help="distances wrap around the unit square")
     p.add_argument("--pcf-plot", help="also draw the pair correlation function g(r) as this PNG (2-D)")
+    p.add_argument("--domain", default="square", choices=("square", "disc"),
+                   help="square (default) or disc: a set in the disc of radius 0.5 centred at (0.5, 0.5)")
     _cli.run(lambda args: main(args, p.prog), p)

@@ -2,7 +2,11 @@
 
   ./scripts/lab patterns halton --n 1024 --dim 3 --out out/halton.npy
   ./scripts/lab patterns sobol_owen --n 64 --dim 4 --dims 2,3 --overlay intervals:3 --image f.png
+  ./scripts/lab patterns poisson --n 256 --domain disc --out out/poisson_disc.npy
   ./scripts/lab patterns --list
+
+--domain disc puts dimensions 0 and 1 in the disc of radius 0.5 centred at (0.5, 0.5): Poisson disk and best
+candidate run natively there (distances in the disc), every other method through Shirley & Chiu's concentric map.
 
 --image writes the projection onto --dims (0-based, default 0,1) as a PNG, optionally with the
 elementary intervals of a (0,m,2)-net (intervals:A, boxes 2^-A x 2^-(m-A)) or the K x K strata
@@ -43,7 +47,8 @@ def main(args) -> int:
     if args.n is not None and args.out and args.out.endswith(".csv") and args.n * args.dim > MAX_CSV_VALUES:
         raise _cli.UsageError(f"--n: {args.n} x {args.dim} values is too many for .csv (limit {MAX_CSV_VALUES:.0e}); "
                               "write .npy")
-    points = generate(args.method, args.n, dim=args.dim, seed=args.seed, **_cli.parse_params(args.param))
+    points = generate(args.method, args.n, dim=args.dim, seed=args.seed, domain=getattr(args, "domain", "square"),
+                      **_cli.parse_params(args.param))
     if image is not None:
         flat = overlays.projection(points, dims)
         boxes = overlays.parse_overlay(args.overlay, len(points)) if args.overlay else None
@@ -73,5 +78,7 @@ if __name__ == "__main__":
     p.add_argument("--image", help="a PNG of the projection onto --dims")
     p.add_argument("--dims", default="0,1", help="two 0-based dimensions for --image (default 0,1)")
     p.add_argument("--overlay", help="intervals[:A] or strata[:K], drawn on --image")
+    p.add_argument("--domain", default="square", choices=("square", "disc"),
+                   help="square (default) or disc: the disc of radius 0.5 centred at (0.5, 0.5)")
     p.add_argument("--list", action="store_true", help="print the registry as JSON")
     _cli.run(main, p)

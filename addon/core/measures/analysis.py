@@ -233,9 +233,51 @@ def periodogram(points, k_max: int = 32) -> dict:
     return {"image": image, "frequencies": rings.tolist(), "radial_mean": radial, "anisotropy_db": anisotropy}
 
 
-def analyze(points, toroidal: bool = False) -> dict:
+DISC_MEASURED_ON = {
+    "square preimage": "discrepancies, star discrepancy, t_value, diaphony, periodogram, effective_nyquist and "
+                       "oscillation: of the inverse concentric map's preimage in the unit square (what the disc set "
+                       "was made from, or would be; the map keeps areas, so uniformity there is uniformity in the "
+                       "disc; computed in floats, a round trip within ~1e-15, so a point exactly on an interval's "
+                       "edge, like unscrambled Hammersley's i / N, may cross it)",
+    "disc": "min_distance (plane distances in the disc) and rho = min_distance / d_hex of N points in the disc's "
+            "area pi / 4",
+}
+DISC_OMITTED = {"pair_correlation": "normalised for the unit torus; not computed for a disc set",
+                "coverage_radius": "the largest empty circle of the unit square; not computed for a disc set"}
+
+
+def analyze(points, toroidal: bool = False, domain: str = "square") -> dict:
     """All measures that apply to the point set's dimension, as JSON-ready numbers; with the frontier measures
-    (measures.frontier.frontier_measures: effective_nyquist, oscillation, t_value, t_value_pairs, diaphony)."""
+    (measures.frontier.frontier_measures: effective_nyquist, oscillation, t_value, t_value_pairs, diaphony).
+
+    domain "disc": a set in the disc of radius 1/2 centred at (1/2, 1/2) (dimensions 0 and 1): what each measure is
+    of is said under "measured_on" (DISC_MEASURED_ON); the pair correlation and coverage radius are omitted."""
+    from ..samplers.domain import check_domain, disc_hexagonal_distance, inside_disc, inverse_concentric
+
+    if check_domain(domain) == "disc":
+        x = _check_points(points)
+        if x.shape[1] < 2:
+            raise ValueError(f"points: a disc set is at least 2-D, got {x.shape[1]}-D")
+        if toroidal:
+            raise ValueError("toroidal: the disc has no wrap-around; leave it off with domain disc")
+        outside = ~inside_disc(x, 1e-12)
+        if outside.any():
+            row = int(np.argmax(outside))
+            raise ValueError(f"points: domain disc needs dimensions 0, 1 in the disc of radius 0.5 centred at "
+                             f"(0.5, 0.5); row {row} (counting from 0) is {x[row, :2].tolist()}")
+        out = analyze(inverse_concentric(x))
+        for key in DISC_OMITTED:
+            out.pop(key, None)
+        out["min_distance"] = min_distance(x, False)
+        if x.shape[1] == 2:
+            out["rho"] = out["min_distance"] / disc_hexagonal_distance(len(x))
+        omitted = {k: v for k, v in out.get("omitted", {}).items() if k not in DISC_OMITTED}
+        out["omitted"] = (DISC_OMITTED if x.shape[1] == 2 else {}) | omitted
+        return {"domain": "disc", "measured_on": DISC_MEASURED_ON, **out}
+    return _analyze_square(points, toroidal)
+
+
+def _analyze_square(points, toroidal: bool) -> dict:
     from .frontier import frontier_measures
 
     x = _check_points(points)

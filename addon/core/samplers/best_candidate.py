@@ -90,6 +90,39 @@ def _density_at(density: np.ndarray, pts: np.ndarray) -> np.ndarray:
     return density[i, j] ** (2.0 / pts.shape[1])
 
 
+DISC_REBUILD = 64  # best_candidate_disc: steps between KD-tree rebuilds (newer samples are searched directly)
+
+
+def best_candidate_disc(n, dim, rng, quality=10, toroidal=True, density=None):
+    """Mitchell's best candidate natively in the disc of radius 1/2 centred at (1/2, 1/2) (2-D): sample k+1 is the
+    farthest (plane distance) of k*q candidates drawn uniformly in the disc (domain.uniform_in_disc, rejection from
+    the square). The nearest-sample distance of each candidate comes from a KD-tree of the samples up to the last
+    rebuild (every DISC_REBUILD steps) and a direct search of the newer ones, both with _nearest_d2's formula: the
+    argmax of the naive search over all k samples (first on ties). toroidal and density do not apply (refused at
+    the registry's door)."""
+    from scipy.spatial import cKDTree
+
+    from .domain import uniform_in_disc
+
+    if dim != 2:
+        raise ValueError(f"domain: best candidate runs natively in the disc in 2-D only, got dim = {dim}")
+    points = np.empty((n, 2))
+    points[0] = uniform_in_disc(rng, 1)[0]
+    tree, built = None, 0
+    for k in range(1, n):
+        if k - built >= DISC_REBUILD:
+            tree, built = cKDTree(points[:k]), k
+        cand = uniform_in_disc(rng, k * quality)
+        d2 = _nearest_d2(cand, points[built:k], False) if k > built else np.full(len(cand), np.inf)
+        if tree is not None:
+            _, j = tree.query(cand)
+            dx = cand[:, 0] - points[j, 0]
+            dy = cand[:, 1] - points[j, 1]
+            d2 = np.minimum(d2, dx * dx + dy * dy)
+        points[k] = cand[np.argmax(d2)]
+    return points
+
+
 def best_candidate(n, dim, rng, quality=10, toroidal=True, density=None):
     if density is not None or dim != 2:
         return best_candidate_naive(n, dim, rng, quality, toroidal, density)

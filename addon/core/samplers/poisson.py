@@ -17,6 +17,10 @@ the first n darts kept by dart throwing at radius r (default r = 0.7 d_hex(n)): 
 n-point Poisson disk pattern, not a subset of cells. They are not a prefix of the n+1 pattern
 (the radius depends on n), so the method is not progressive.
 
+In the disc (disc=True, 2-D): the same fill with distances in the plane (no wrap-around), darts outside the disc
+of radius 1/2 centred at (1/2, 1/2) rejected and boxes wholly outside it dropped: maximal in the disc (every spot of
+the disc lies within r of a point), default r = 0.7 d_hex of n points in the disc's area pi / 4.
+
 d >= 4: plain dart throwing in batches against a KD-tree (sequential semantics), stopped after
 a stated number of consecutive rejected darts: d_min >= r holds, maximality is not guaranteed.
 """
@@ -29,6 +33,7 @@ import math
 import numpy as np
 
 from ..common.unit_interval import ONE_MINUS_EPSILON
+from .domain import CENTRE, RADIUS, disc_hexagonal_distance
 
 MEMORY_LIMIT_BYTES = 2 * 1024**3
 MAX_SUBDIVISION_LEVELS = 52  # a box side of cell / 2^52 is below the float64 spacing of a coordinate
@@ -85,11 +90,15 @@ def check_memory(radius: float, dim: int) -> None:
         )
 
 
-def poisson_disk(n, dim, rng, radius=None, toroidal=True):
+def poisson_disk(n, dim, rng, radius=None, toroidal=True, disc=False):
+    if disc:
+        if dim != 2:
+            raise ValueError(f"domain: Poisson disk runs natively in the disc in 2-D only, got dim = {dim}")
+        toroidal = False
     if radius is None:
         if n is None:
             raise ValueError("radius: required when n is omitted (maximal fill)")
-        radius = default_radius(n, dim)
+        radius = 0.7 * disc_hexagonal_distance(n) if disc else default_radius(n, dim)
     if radius <= 0:
         raise ValueError(f"radius: must be > 0, got {radius}")
     bound = max_points_bound(radius, dim, toroidal)
@@ -100,7 +109,7 @@ def poisson_disk(n, dim, rng, radius=None, toroidal=True):
     best = np.zeros((0, dim))
     for _ in range(RETRIES if n is not None else 1):
         if dim <= GRID_MAX_DIM:
-            points = _MaximalFill(radius, dim, toroidal).run(rng, n)
+            points = _MaximalFill(radius, dim, toroidal, disc).run(rng, n)
         else:
             points = _dart_throwing(n, dim, radius, rng, toroidal)
         if n is None:
@@ -122,8 +131,8 @@ class _MaximalFill:
     plain differences in both metrics.
     """
 
-    def __init__(self, radius: float, dim: int, toroidal: bool):
-        self.r, self.r2, self.dim, self.toroidal = radius, radius * radius, dim, toroidal
+    def __init__(self, radius: float, dim: int, toroidal: bool, disc: bool = False):
+        self.r, self.r2, self.dim, self.toroidal, self.disc = radius, radius * radius, dim, toroidal, disc
         self.g, self.k = _grid_shape(radius, dim)
         self.cell = 1.0 / self.g
         self.side = self.g + 2 * self.k
@@ -211,6 +220,8 @@ class _MaximalFill:
         m = x.shape[1]
         priority = rng.permutation(m)  # dart i is thrown as number priority[i]
         alive = ~self.near_points(cells, x) if self.count else np.ones(m, dtype=bool)
+        if self.disc:  # darts outside the disc are rejected
+            alive &= np.hypot(x[0] - CENTRE, x[1] - CENTRE) < RADIUS
         kept = np.zeros(m, dtype=bool)
         live = np.flatnonzero(alive)
         if live.size:
@@ -357,7 +368,11 @@ class _MaximalFill:
                 far = reach
             else:
                 far += reach
-        keep = np.flatnonzero(~(far < self.r2).any(axis=1))
+        covered = (far < self.r2).any(axis=1)
+        if self.disc:  # boxes wholly outside the disc: their nearest spot is at least the radius from the centre
+            gap = np.maximum(np.abs(lo - CENTRE + half) - half, 0.0)
+            covered |= (gap * gap).sum(axis=0) >= RADIUS * RADIUS
+        keep = np.flatnonzero(~covered)
         close = None
         for diff in gaps:  # nearest distance, only for the boxes kept
             gap = diff[keep]

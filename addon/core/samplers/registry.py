@@ -1,8 +1,10 @@
 """The one registry of sampling methods: UI, CLI, tests and the study all read METHODS.
 
-generate(method, n, dim=2, seed=0, **params) validates everything at the door (ValueError
+generate(method, n, dim=2, seed=0, domain="square", **params) validates everything at the door (ValueError
 naming the parameter and its allowed range) and returns float64 (n, dim) in [0, 1), clamped
-so that a float32 cast never gives 1.0.
+so that a float32 cast never gives 1.0. domain="disc" puts dimensions 0 and 1 in the disc of radius 1/2 centred
+at (1/2, 1/2): natively for a method with a disc generator (Poisson disk, best candidate: distances in the disc),
+through Shirley & Chiu's concentric map for every other (domain.py; strata survive).
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import numpy as np
 from ..common.unit_interval import clamp_unit
 from . import best_candidate as _bc
 from . import cmj as _cmj
+from . import domain as _domain
 from . import faure as _faure
 from . import fpo as _fpo
 from . import lattice as _lat
@@ -112,6 +115,9 @@ class Method:
     # n_rule "listed": (dim, **params) -> (rule text, the allowed n in ascending order), e.g. Fibonacci numbers
     n_values: Callable | None = None
     look_for: str = ""  # what to look for in its points and periodogram (the classroom's caption teaches it)
+    # (n, dim, rng, **params) -> points in the disc of radius 1/2 centred at (1/2, 1/2), run natively there
+    # (distances in the disc); None: domain="disc" maps the square pattern through the concentric map.
+    disc: Callable | None = None
 
     def caption(self) -> str:
         """What the method does and what to look for: the point-set figure's caption."""
@@ -124,6 +130,8 @@ class Method:
             "min_dim": self.min_dim, "max_dim": self.max_dim, "n_rule": self.n_rule, "family": self.family,
             "default_mode": self.default_mode, "hashed_in_camera": self.hashed_in_camera,
             "in_default_study": self.in_default_study,
+            "domains": list(_domain.DOMAINS) if self.max_dim >= 2 else ["square"],
+            "disc": "native" if self.disc is not None else "concentric map",
             "params": [{"name": p.name, "type": "array" if p.kind is np.ndarray else p.kind.__name__,
                         "default": p.default,
                         "min": p.minimum, "max": p.maximum, "description": p.description,
@@ -197,6 +205,7 @@ METHODS: dict[str, Method] = {m.name: m for m in [
                          optional=True),
                    Param("toroidal", bool, True, description="distances wrap around the unit square")),
            n_rule="max_fill", family="blue-noise",
+           disc=lambda n, dim, rng, radius=None, toroidal=True: _pd.poisson_disk(n, dim, rng, radius, False, True),
            look_for=(
                "no two points closer than the radius, no clumps, no lattice. The periodogram is a dark "
                "disc around the centre ringed by one bright ring at the mean spacing (blue noise): "
@@ -209,6 +218,7 @@ METHODS: dict[str, Method] = {m.name: m for m in [
                    Param("density", np.ndarray, None, description="weight map (rows top-down): denser where "
                          "larger, a non-uniform metric", optional=True)),
            progressive=True, family="blue-noise", cached=_bc.cached_or_none, max_n=1 << 20, stream=_bc.STREAM,
+           disc=_bc.best_candidate_disc,
            look_for=(
                "the Poisson-disk look (a dark centre and one bright ring in the periodogram: blue "
                "noise), built one point at a time, so every prefix is itself well spread.")),
@@ -416,30 +426,63 @@ def check_seed(seed) -> int:
     return int(seed)
 
 
-def generate_many(name: str, n: int | None, count: int, *, dim: int = 2, seed: int = 0, **params) -> np.ndarray:
+def generate_many(name: str, n: int | None, count: int, *, dim: int = 2, seed: int = 0, domain: str = "square",
+                  **params) -> np.ndarray:
     """count independent patterns, (count, n, dim): vectorized where the method allows, else one
-    generate() per pattern with seeds drawn from seed. Same seed, same bits, either way."""
+    generate() per pattern with seeds drawn from seed. Same seed, same bits, either way. domain as generate()."""
     m = method(name)
     dim = check_dim(m, dim)
     values = check_params(m, params)
     n = check_n(m, n, dim, values)
+    domain = _check_domain(m, dim, domain, params)
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 1 <= count <= MAX_POINTS // (n or 1):
         raise ValueError(f"count: must be an integer in [1, {MAX_POINTS // (n or 1)}] (count x n <= {MAX_POINTS}), "
                          f"got {count!r}")
     rng = np.random.default_rng([check_seed(seed), 2])
-    if m.many is not None:
-        return clamp_unit(np.ascontiguousarray(m.many(n, dim, rng, count, **values), dtype=np.float64))
+    if m.many is not None and (domain == "square" or m.disc is None):
+        many = clamp_unit(np.ascontiguousarray(m.many(n, dim, rng, count, **values), dtype=np.float64))
+        if domain == "disc":
+            many = clamp_unit(_domain.concentric(many.reshape(-1, dim)).reshape(many.shape))
+        return many
     seeds = rng.integers(0, 2**62, size=count)
-    return np.stack([generate(name, n, dim=dim, seed=int(s), **params) for s in seeds])
+    return np.stack([generate(name, n, dim=dim, seed=int(s), domain=domain, **params) for s in seeds])
 
 
-def generate(name: str, n: int | None, *, dim: int = 2, seed: int = 0, **params) -> np.ndarray:
-    """Points of a registered method: float64 (n, dim), every value in [0, 1), float32-safe."""
+def _check_domain(m: Method, dim: int, domain, params: dict) -> str:
+    """The domain as generate() allows it for this method and dimension."""
+    domain = _domain.check_domain(domain)
+    if domain == "square":
+        return domain
+    if dim < 2:
+        raise ValueError(f"domain: disc needs dim >= 2 (it maps dimensions 0 and 1), got dim = {dim}")
+    if m.disc is not None:
+        if dim != 2:
+            raise ValueError(f"domain: {m.name} runs natively in the disc in 2-D only, got dim = {dim}")
+        if params.get("toroidal") is True:
+            raise ValueError(f"toroidal: the disc has no wrap-around; leave toroidal out (or false) with {m.name} "
+                             "in domain disc")
+        if params.get("density") is not None:
+            raise ValueError(f"density: {m.name} in domain disc takes no density map")
+    return domain
+
+
+def generate(name: str, n: int | None, *, dim: int = 2, seed: int = 0, domain: str = "square",
+             **params) -> np.ndarray:
+    """Points of a registered method: float64 (n, dim), every value in [0, 1), float32-safe. domain "disc": dimensions
+    0 and 1 in the disc of radius 1/2 centred at (1/2, 1/2) (module docstring)."""
     m = method(name)
     dim = check_dim(m, dim)
     values = check_params(m, params)
     n = check_n(m, n, dim, values)
     seed = check_seed(seed)
+    if _check_domain(m, dim, domain, params) == "disc":
+        if m.disc is None:
+            return clamp_unit(_domain.concentric(generate(name, n, dim=dim, seed=seed, **params)))
+        native = {k: v for k, v in values.items() if k not in ("toroidal", "density")}
+        try:
+            return clamp_unit(np.asarray(m.disc(n, dim, np.random.default_rng(seed), **native), dtype=np.float64))
+        except MemoryError:
+            raise ValueError(f"n: {name} with n = {n} in the disc needs more memory than is free; lower n") from None
     try:
         points = m.cached(n, dim, seed, **values) if m.cached is not None else None
     except (OSError, ValueError, EOFError):  # an unreadable or unwritable cache costs a recomputation
