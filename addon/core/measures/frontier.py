@@ -132,7 +132,7 @@ def _oscillation(radial: dict, n: int) -> float:
     if x1 <= x0 or inside.sum() < 2:
         return 0.0
     integrand = (p[inside] - 1.0) ** 2 * v[inside]
-    integral = float(np.trapezoid(integrand, v[inside]))
+    integral = float(np.sum((integrand[1:] + integrand[:-1]) / 2 * np.diff(v[inside])))  # trapezoids (numpy 1.26 too)
     return float(10.0 * math.sqrt(2 * math.pi * integral / (math.pi * (x1 * x1 - x0 * x0))))
 
 
