@@ -58,10 +58,12 @@ def reference_psa(sets: np.ndarray) -> tuple[float, float]:
         c.append((math.sqrt(q), total / count))
     nyquist = 0.0
     start = next(i for i, (f, _) in enumerate(c) if f >= math.sqrt(n) / 2 - 1e-9)
-    rise = next((i for i in range(start, len(c)) if c[i][1] > 0.5), None)
-    if rise is not None:
-        below = [f for f, v in c[:rise + 1] if v < 0.1]
-        nyquist = below[-1] / math.sqrt(n) if below else 0.0
+    for i in range(start, len(c)):  # psa's two loops, as written in its statistics.cc
+        if c[i][1] > 0.5:
+            below = [j for j in range(i, -1, -1) if c[j][1] < 0.1]
+            if below:
+                nyquist = c[below[0]][0] / math.sqrt(n)
+                break
     # oscillation: rings r - 1/2 <= |k| < r + 1/2 (r <= k_max).
     rings = {r: [] for r in range(1, k_max + 1)}
     for (kx, ky), p in power.items():

@@ -12,11 +12,13 @@ distribution function by a windowed Hankel transform, a smoothed estimate of it;
 them:
 
 - effective_nyquist: C(f) = the mean of P(k) over 0 < |k| <= f (psa: int_0^f P(v) 2 v dv / f^2). From
-  f = sqrt(N) / 2 up, the first f with C(f) > 0.5; from there down, the first f with C(f) < 0.1 (psa's thresh1);
-  effective_nyquist = f / sqrt(N): half that frequency in units of sqrt(N) / 2, the Nyquist frequency of a
-  sqrt(N) x sqrt(N) grid (psa prints effnyquist * 2 / sqrt(N)). So a regular grid gives 1 (its spectrum is empty
-  up to its first peak at sqrt(N)), white noise 0, blue noise about 0.8-1; a signal below effective_nyquist x
-  sqrt(N) / 2 cycles per unit is sampled without aliasing.
+  f = sqrt(N) / 2 up, the first f with C(f) > 0.5; from there down, the first f with C(f) < 0.1 (psa's thresh1;
+  if there is none, the next f with C > 0.5, as psa's loops do; 0 if none at all); effective_nyquist =
+  f / sqrt(N): half that frequency in units of sqrt(N) / 2, the Nyquist frequency of a sqrt(N) x sqrt(N) grid
+  (psa prints effnyquist * 2 / sqrt(N)). A regular grid gives 1 (its spectrum is empty up to its first peak at
+  sqrt(N)), white noise 0; measured at N = 1024: jitter 0.25, dart throwing 0.49, best candidate 0.77, fpo 0.89,
+  lloyd 0.99. Below effective_nyquist x sqrt(N) / 2 cycles per unit the spectrum's mean stays under 0.1: little
+  aliasing there.
 - oscillation: v0 = the lowest ring where P(r) first reaches 0.98 (psa's nuosci), v1 = min(v0 + 10 sqrt(N) / 2,
   N / 2, the highest ring computed); oscillation = 10 sqrt(int_v0^v1 (P - 1)^2 2 pi v dv / (pi (v1^2 - v0^2))):
   ten times the RMS of P - 1 over that annulus (dimensionless; psa's factor 10). A flat spectrum beyond the rise
@@ -106,13 +108,14 @@ def _effective_nyquist(radius: np.ndarray, power: np.ndarray, n: int) -> float:
     last = np.r_[np.flatnonzero(np.diff(r) > 1e-9), len(r) - 1]
     f = r[last]
     c = np.cumsum(p)[last] / (last + 1)
+    # psa's loops: the first f_i >= sqrt(N) / 2 with C > 0.5 that has some f_j <= f_i with C < 0.1; the last such f_j.
     start = int(np.searchsorted(f, math.sqrt(n) / 2 - 1e-9))
-    rise = np.flatnonzero(c[start:] > NYQUIST_RISE)
-    if rise.size == 0:
+    rises = start + np.flatnonzero(c[start:] > NYQUIST_RISE)
+    below = np.flatnonzero(c < NYQUIST_THRESHOLD)
+    if rises.size == 0 or below.size == 0 or rises[-1] < below[0]:
         return 0.0
-    i = start + int(rise[0])
-    below = np.flatnonzero(c[:i + 1] < NYQUIST_THRESHOLD)
-    return float(f[below[-1]] / math.sqrt(n)) if below.size else 0.0
+    i = rises[rises >= below[0]][0]
+    return float(f[below[below <= i][-1]] / math.sqrt(n))
 
 
 def oscillation(points) -> float:
