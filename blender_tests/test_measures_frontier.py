@@ -231,3 +231,13 @@ def test_analyze_json_carries_the_frontier_measures(tmp_path):
     for key in ("effective_nyquist", "oscillation", "t_value", "t_value_pairs", "diaphony"):
         assert result[key] == pytest.approx(want[key]) if key != "t_value_pairs" else result[key] == want[key]
     assert result["t_value"] == 0 and result["t_value_pairs"] == {"0,1": 0}
+
+
+def test_frontier_measures_of_a_disc_set_are_of_its_square_preimage():
+    from addon.core.samplers.domain import inverse_concentric
+
+    disc = generate("sobol", 64, seed=4, domain="disc")
+    got = frontier.frontier_measures(disc, domain="disc")
+    assert got == frontier.frontier_measures(inverse_concentric(disc)) and got["t_value"] == 0
+    with pytest.raises(ValueError, match="domain disc needs dimensions 0, 1 in the disc"):
+        frontier.frontier_measures(np.array([[0.01, 0.01]]), domain="disc")

@@ -229,10 +229,19 @@ def diaphony(points, normalized: bool = True) -> float:
 FRONTIER_MEASURES = ("effective_nyquist", "oscillation", "t_value", "t_value_pairs", "diaphony")
 
 
-def frontier_measures(points) -> dict:
+def frontier_measures(points, domain: str = "square") -> dict:
     """effective_nyquist, oscillation (2-D, N <= MAX_SPECTRUM_POINTS), t_value (n = 2^m: the 1-D or 2-D set's t,
     for d-D the worst 2-D projection's), t_value_pairs (d >= 2, n = 2^m) and diaphony (normalized as UTK), by
-    name; what does not apply is named under "omitted" with the reason."""
+    name; what does not apply is named under "omitted" with the reason. domain "disc": a set in the disc of radius
+    1/2 centred at (1/2, 1/2), measured on its preimage under the inverse concentric map (analysis.DISC_MEASURED_ON)."""
+    from ..samplers.domain import check_domain, inside_disc, inverse_concentric
+
+    if check_domain(domain) == "disc":
+        x = _check_points(points)
+        if x.shape[1] < 2 or not inside_disc(x, 1e-12).all():
+            raise ValueError("points: domain disc needs dimensions 0, 1 in the disc of radius 0.5 centred at "
+                             "(0.5, 0.5)")
+        return frontier_measures(inverse_concentric(x))
     x = _check_points(points)
     n, d = x.shape
     out: dict = {}

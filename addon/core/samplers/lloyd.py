@@ -44,11 +44,19 @@ def tiled(points: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray]:
 
 def centroids(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(centroids, areas) of the Voronoi cells of points on the unit torus: centroids unwrapped next to their
-    points (a centroid may lie outside [0, 1)); areas sum to 1."""
+    points (a centroid may lie outside [0, 1)); areas sum to 1 (checked: a cell that reached past the periodic
+    copies within the margin is computed again from all eight copies)."""
+    n = len(points)
+    out = _centroids(points, min(1.0, MARGIN * math.sqrt(1.0 / n)))
+    if abs(math.fsum(out[1]) - 1.0) > 1e-9:  # a cell reached past the margin's copies: all eight copies
+        out = _centroids(points, 1.0)
+    return out
+
+
+def _centroids(points: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray]:
     from scipy.spatial import Delaunay
 
     n = len(points)
-    margin = min(1.0, MARGIN * math.sqrt(1.0 / n))
     cloud, _ = tiled(points, margin)
     tri = Delaunay(cloud)
     s = tri.simplices
