@@ -137,7 +137,9 @@ def _check_board_labels(items):
         parts = {lab.part: lab.text for lab in plan.labels if lab.key == it.key}
         if it.kind == "result" and plan.part_labels:
             assert parts["error label"] == "error map" and parts["points label"] == "pattern"
-            assert parts["periodogram label"] == "periodogram" and parts["spectrum label"] == "error spectrum"
+            # (the 2 x 2 side grid of a board with many rows says "spectrum": its cells are narrower)
+            assert parts["periodogram label"] == "periodogram" and parts["spectrum label"] in ("error spectrum",
+                                                                                               "spectrum")
             assert parts["inset label"] == f"inset x{plan.inset_factor}"
             assert (parts["axis0"], parts["axis1"]) == ("0", "Nyquist")
             boxes = plan.parts(it.key)

@@ -22,6 +22,12 @@ spectrum) where a result has its error map; the tile grows rather than drop a ro
 methods x spp grid every row opens with the reference (the same image and key, repeated), so each
 row reads "reference | method A | method B ..." and column 0 has no empty cell.
 
+Boards of many rows (three scenes, three spp) use the *beside* form: the error map to the right of its
+image (both under one row of part labels), the side column one column or a 2 x 2 grid, a reference's key
+to the right of its image; a tile is then about one image tall, so three rows of 192-px pictures fit the
+frame. The key is always drawn whole (compact tiles on boards of very many tiles excepted). The title
+stays on one line (shrinking to no smaller than the labels) unless even that is too wide.
+
 Size rule. The magnification and the number of columns are chosen so the content fits a
 1920 x 1080 frame (a projector's) with the biggest pixels, then with at most one free cell, then
 filling most of the screen when shown fitted to it; content too large for the frame grows the
@@ -72,9 +78,11 @@ MAX_LINES = 3  # label lines under a tile
 MIN_PANEL = 24  # px: the side column's pictures are never smaller
 ERROR_LABEL = "error map"
 SIDE_LABELS = {"points": "pattern", "periodogram": "periodogram", "spectrum": "error spectrum"}
+SIDE_LABELS_BESIDE = {**SIDE_LABELS, "spectrum": "spectrum"}  # the 2 x 2 grid's narrower cells
 AXIS_LABELS = ("0", "Nyquist")  # the error spectrum's x axis: frequency from 0 to Nyquist (0.5 cycles/px)
-KEY_ROWS = 4  # the key's rows always shown with labelled parts (the tile grows for them); others where they fit
+KEY_ROWS = 7  # the key's rows (with labelled parts; a compact tile's key has COMPACT_KEY too): always all shown
 COMPACT_KEY = [("text", "right, top down: inset,", ""), ("text", "pattern, periodogram, spectrum", "")]
+COMPACT_KEY_BESIDE = [("text", "right: inset, pattern /", ""), ("text", "periodogram, spectrum", "")]
 
 
 @dataclass
@@ -166,6 +174,8 @@ class _Geometry:
     tile_w: int  # the pictures' width (image column + side column)
     tile_h: int
     labelled: bool  # the parts carry their labels (else the key names them: a compact tile)
+    beside: bool = False  # the error map beside the image (not below it)
+    side_grid: bool = False  # (beside) the side column as a 2 x 2 grid, not one column
 
     @property
     def part_pitch(self) -> int:
@@ -173,24 +183,45 @@ class _Geometry:
 
 
 def _geometry(w: int, h: int, m: int, label: int, lines: int = 2, key_rows: int = 0,
-              labelled: bool = True) -> _Geometry:
+              labelled: bool = True, beside: bool = False, side_grid: bool = False) -> _Geometry:
     """The pictures of a tile at magnification m. Image column: image, the error map's label, error map.
     Side column: four labelled sections (inset, pattern, periodogram, error spectrum with its x axis
     below), as tall as the image column where the panels can stay >= MIN_PANEL, else taller. A compact
-    tile (labelled False) has the same parts without their labels."""
+    tile (labelled False) has the same parts without their labels.
+
+    ``beside`` (boards of many rows): the error map sits to the right of the image (its label above it),
+    the side column is one column or (``side_grid``) a 2 x 2 grid of the same sections (inset, pattern /
+    periodogram, spectrum) and a reference's key stands to the right of its image; the tile is then about
+    one image tall."""
     img_w, img_h = w * m, h * m
     pitch = round(LINE * label)
     part = pitch if labelled else 0
-    main = 2 * img_h + GAP + part
-    panel = max(MIN_PANEL, (main - 5 * part - 3 * GAP) // 4)
-    window, factor = _inset(panel, w, h)
-    texts = [_inset_label(factor), *SIDE_LABELS.values()] if labelled else []
-    side = max([panel, *(text_width(t, label) for t in texts)] + (
-        [text_width(AXIS_LABELS[0], label) + GAP + text_width(AXIS_LABELS[1], label)] if labelled else []))
-    column = max(main, 5 * part + 4 * panel + 3 * GAP, img_h + GAP + key_rows * pitch)
-    main_w = max(img_w, text_width(ERROR_LABEL, label) if labelled else 0)
+    side_grid = beside and side_grid
+    texts = [*(SIDE_LABELS_BESIDE if side_grid else SIDE_LABELS).values()] if labelled else []
+    axis_w = text_width(AXIS_LABELS[0], label) + GAP + text_width(AXIS_LABELS[1], label) if labelled else 0
+    key_beside = key_rows * pitch - GAP - _label_block(label, lines)  # the key may run down to the tile's foot
+    # Stacked tiles: the side column's panels grow to the tile's height where the key makes it taller than the
+    # pictures (no band of spare space under every result); beside, the key runs down into the label lines.
+    key_need = key_beside if beside else img_h + GAP + key_rows * pitch
+    if side_grid:
+        main = img_h + part
+        panel = max(MIN_PANEL, (main - 3 * part - GAP) // 2)
+        window, factor = _inset(panel, w, h)
+        cell = max([panel, axis_w, text_width(_inset_label(factor), label) if labelled else 0,
+                    *(text_width(t, label) for t in texts)])
+        side = 2 * cell + GAP
+        column = max(main, 3 * part + 2 * panel + GAP, key_need)
+        main_w = 2 * img_w + GAP
+    else:
+        main = img_h + part if beside else 2 * img_h + GAP + part
+        panel = max(MIN_PANEL, ((main if beside else max(main, key_need)) - 5 * part - 3 * GAP) // 4)
+        window, factor = _inset(panel, w, h)
+        side = max([panel, axis_w, text_width(_inset_label(factor), label) if labelled else 0,
+                    *(text_width(t, label) for t in texts)])
+        column = max(main, 5 * part + 4 * panel + 3 * GAP, key_need)
+        main_w = 2 * img_w + GAP if beside else max(img_w, text_width(ERROR_LABEL, label) if labelled else 0)
     return _Geometry(m, pitch, img_w, img_h, main_w, panel, side, window, factor, column, main_w + GAP + side,
-                     column + GAP + _label_block(label, lines), labelled)
+                     column + GAP + _label_block(label, lines), labelled, beside, side_grid)
 
 
 def _inset_label(factor: int) -> str:
@@ -200,17 +231,24 @@ def _inset_label(factor: int) -> str:
 def _column_widths(items: list[Item], cells: dict, ncols: int, g: _Geometry, label: int,
                    key_width: int) -> list[int]:
     """Each column as wide as its widest content: the pictures (a reference has no side column), or a
-    tile's label lines, or a reference's key (the rows of it that are drawn)."""
+    tile's label lines, or a reference's key (below its image, or beside it on a ``beside`` board)."""
     widths = [0] * ncols
     for it in items:
         col = cells[it.key][0]
-        need = max([_picture_width(it, g), *(text_width(t, label) for t in it.lines[:MAX_LINES])])
+        need = max([_picture_width(it, g, key_width, label), *(text_width(t, label) for t in it.lines[:MAX_LINES])])
         widths[col] = max(widths[col], need, key_width if it.kind == "reference" else 0)
     return widths
 
 
-def _picture_width(it: Item, g: _Geometry) -> int:
-    return g.tile_w if it.kind == "result" else g.img_w
+def _picture_width(it: Item, g: _Geometry, key_width: int = 0, label: int = 0) -> int:
+    if it.kind == "result":
+        return g.tile_w
+    return _reference_left(it, g, label) + GAP + key_width if g.beside else g.img_w
+
+
+def _reference_left(it: Item, g: _Geometry, label: int) -> int:
+    """A beside reference's left part: its image over its label lines (the key stands right of both)."""
+    return max([g.img_w, *(text_width(t, label) for t in it.lines[:MAX_LINES])]) if g.beside else g.img_w
 
 
 def _label_block(label: int, lines: int = 2) -> int:
@@ -221,8 +259,9 @@ def _title_size(label: int) -> int:
     return round(1.4 * label)
 
 
-def _title_block(label: int, lines: int = 1) -> int:
-    return math.ceil(lines * LINE * _title_size(label)) + GAP
+def _title_block(size: int, lines: int = 1) -> int:
+    """The title's height (its lines at this font size) and the gap under it."""
+    return math.ceil(lines * LINE * size) + GAP
 
 
 def text_width(text: str, size: int) -> int:
@@ -272,53 +311,87 @@ def plan_board(items: list[Item], title: str, *, key: dict | None = None, magnif
     # Reading order leaves at most one cell free (one row of n always qualifies).
     flow_choices = [c for c in range(1, n + 1) if -(-n // c) * c - n <= 1]
     best = fallback = None
-    # Content too large for the frame grows the frame (16:9 kept) and with it the labels, until it fits; in
-    # each frame, tiles with labelled parts first, compact ones (the key names the parts) if those do not fit.
-    for step, labelled in ((s, lab) for s in range(16) for lab in (True, False)):
+    # Content too large for the frame grows the frame (16:9 kept) and with it the labels, until it fits. In each
+    # frame every tile form is tried (error map below or beside the image; parts labelled, or compact: the key
+    # names them) at every magnification; the best that fits wins (``_score``).
+    shapes = ((False, False), (True, True), (True, False))  # (beside, side_grid)
+    forms = [(lab, bes, grid, full) for lab, full in ((True, True), (False, True), (False, False))
+             for bes, grid in shapes]
+    target = min(MIN_IMAGE, w * (magnify or max_magnify))
+    chosen = None  # the first frame's best; replaced by a later frame's only where that one is ideal
+    for step in range(16):
         if best is not None:
-            break
+            chosen = chosen or best
+            if best[0][:2] == (True, target):  # the whole key and pictures MIN_IMAGE wide: this frame
+                chosen = best
+                break
+            best = None
         frame = (round(min_size[0] * 1.2 ** step), round(min_size[1] * 1.2 ** step))
         label = math.ceil(LABEL_FRACTION * frame[1])
-        for cols in [None] if fixed else flow_choices:
+        for (labelled, beside, side_grid, full_key), cols in ((f, c) for f in forms
+                                                                for c in ([None] if fixed else flow_choices)):
             cells = {it.key: it.cell for it in items if it.cell is not None} if cols is None else \
                 _flow_cells(items, cols)
             ncols = 1 + max(c for c, _ in cells.values())
             nrows = 1 + max(r for _, r in cells.values())
             holes = ncols * nrows - n
             for m in ([magnify] if magnify else range(max_magnify, 0, -1)):
-                g = _geometry(w, h, m, label, lines, _key_minimum(labelled) if has_key else 0, labelled)
+                g = _geometry(w, h, m, label, lines, _key_minimum(labelled, full_key) if has_key else 0, labelled,
+                              beside, side_grid)
                 key_w = _key_width(_key_rows(key, g), label) if has_key else 0
                 widths = _column_widths(items, cells, ncols, g, label, key_w)
                 tiles_w = sum(widths) + (ncols - 1) * CELL_GAP
-                title_lines = wrap_title(title, _title_size(label), tiles_w)
-                need_w = 2 * MARGIN + max(tiles_w, max(text_width(t, _title_size(label)) for t in title_lines))
-                need_h = 2 * MARGIN + _title_block(label, len(title_lines)) + nrows * g.tile_h + (nrows - 1) * CELL_GAP
-                found = (label, g, cells, widths, nrows, need_w, need_h, title_lines)
+                title_size, title_lines = fit_title(title, label, tiles_w)
+                need_w = 2 * MARGIN + max(tiles_w, max(text_width(t, title_size) for t in title_lines))
+                need_h = (2 * MARGIN + _title_block(title_size, len(title_lines)) + nrows * g.tile_h
+                          + (nrows - 1) * CELL_GAP)
+                found = (label, g, cells, widths, nrows, need_w, need_h, title_lines, title_size)
                 # If no frame holds the labels' width: the narrowest board whose height fits its frame (labels
                 # >= 2 %), with the biggest pixels that width allows; failing that, the smallest board.
                 rank = (need_h > frame[1], need_w if need_h <= frame[1] else need_w * need_h, -m)
                 if fallback is None or rank < fallback[0]:
                     fallback = (rank, found)
                 if need_w <= frame[0] and need_h <= frame[1]:
-                    # Prefer bigger pixels, then at most one free cell, then a board that fills more of the
-                    # screen when shown fitted to it.
-                    score = (m, -max(0, holes - 1), _screen_fill(need_w, need_h, frame))
+                    score = _score(g, w, holes, len(title_lines), _screen_fill(need_w, need_h, frame),
+                                   not has_key or len(_key_rows(key, g)) == _key_minimum(labelled, True))
                     if best is None or score > best[0]:
                         best = (score, found)
                     break
     assert fallback is not None
+    if best is not None and (chosen is None or best[0][:2] == (True, target)):
+        chosen = best
     # Labels too long for any frame: the board takes the size the content needs.
-    label, g, cells, widths, nrows, need_w, need_h, title_lines = (best or fallback)[1]
+    label, g, cells, widths, nrows, need_w, need_h, title_lines, title_size = (chosen or fallback)[1]
     return _place(items, title_lines, key, g, cells, widths, nrows, need_w, need_h, label, w, h,
-                  centre_last=not fixed)
+                  centre_last=not fixed, title_size=title_size)
+
+
+MIN_IMAGE = 192  # px: a board's pictures are at least this wide where the frame allows (a 200-seat hall)
+
+
+def _score(g: _Geometry, w: int, holes: int, title_lines: int, fill: float, full_key: bool) -> tuple:
+    """How good a plan that fits its frame is, in this order: the whole key shown, pictures at least MIN_IMAGE
+    wide (then as close to it as they get), the title on one line, parts labelled, bigger pixels, at most one
+    free cell, the fuller screen, the error map below its image (the plain form) rather than beside it."""
+    return (full_key, min(g.m * w, MIN_IMAGE), title_lines == 1, g.labelled, g.m, -max(0, holes - 1),
+            round(fill, 2), not g.beside)
+
+
+def fit_title(title: str, label: int, width: int) -> tuple[int, list[str]]:
+    """The title's font size and lines: one line at the title size if it fits the tiles' width, else one line
+    at the largest size down to the label size that fits, else wrapped at the title size."""
+    for size in range(_title_size(label), label - 1, -1):
+        if text_width(title, size) <= width:
+            return size, [title]
+    return _title_size(label), wrap_title(title, _title_size(label), width)
 
 
 def _place(items, title_lines, key, g: _Geometry, cells, widths, nrows, board_w, board_h, label, w, h,
-           centre_last: bool = False) -> BoardPlan:
+           centre_last: bool = False, title_size: int | None = None) -> BoardPlan:
     """Every box and label, on a board exactly as large as its content."""
     ncols = len(widths)
-    title_size = _title_size(label)
-    top = MARGIN + _title_block(label, len(title_lines))
+    title_size = title_size or _title_size(label)
+    top = MARGIN + _title_block(title_size, len(title_lines))
     pitch = round(LINE * title_size)
     # The title is centred over the board: what its lines leave free splits into two halves.
     labels = [Label("board", "title" if i == 0 else f"title{i + 1}", text, board_w // 2, MARGIN + i * pitch,
@@ -337,18 +410,23 @@ def _place(items, title_lines, key, g: _Geometry, cells, widths, nrows, board_w,
         origins[it.key] = (x0, y0)
         m = g.m
         # Pictures (image, error map, side column) centred in a column its labels made wider than them.
-        px = x0 + (widths[col] - _picture_width(it, g)) // 2
-        boxes.append(Box(it.key, "image", px, y0, it.width * m, it.height * m, m))
+        left = _reference_left(it, g, label)
+        px = x0 + (widths[col] - _picture_width(it, g, _key_width(_key_rows(key, g), label), label)) // 2
+        # Beside: the image level with its error map (and the row's reference image), under the part labels.
+        iy = y0 + (g.part_pitch if g.beside else 0)
+        boxes.append(Box(it.key, "image", px, iy, it.width * m, it.height * m, m))
         below = y0 + g.img_h + GAP
         if it.kind == "result":
+            ex, ey = (px + g.img_w + GAP, y0) if g.beside else (px, below)
             if g.labelled:
-                labels.append(Label(it.key, "error label", ERROR_LABEL, px, below, label))
-            boxes.append(Box(it.key, "error", px, below + g.part_pitch, it.width * m, it.height * m, m))
+                labels.append(Label(it.key, "error label", ERROR_LABEL, ex, ey, label))
+            boxes.append(Box(it.key, "error", ex, ey + g.part_pitch, it.width * m, it.height * m, m))
             sb, sl = _side_column(it.key, px + g.main_w + GAP, y0, g, label)
             boxes += sb
             labels += sl
         else:
-            kb, kl = _key(it.key, key, x0, below, widths[col], label, g)
+            kx, ky = (px + left + GAP, y0) if g.beside else (x0, below)
+            kb, kl = _key(it.key, key, kx, ky, x0 + widths[col] - kx, label, g)
             boxes += kb
             labels += kl
         ty = y0 + g.column + GAP
@@ -360,20 +438,35 @@ def _place(items, title_lines, key, g: _Geometry, cells, widths, nrows, board_w,
 
 def _side_column(owner: str, sx: int, y0: int, g: _Geometry, label: int) -> tuple[list[Box], list[Label]]:
     """The labelled sections of a result's side column, top down: the inset, one pixel's pattern, its
-    periodogram, the error spectrum with its x axis (0 .. Nyquist) under it (a compact tile: no labels)."""
+    periodogram, the error spectrum with its x axis (0 .. Nyquist) under it (a compact tile: no labels).
+    On a ``beside`` board the same sections in a 2 x 2 grid: inset, pattern / periodogram, spectrum."""
     boxes, labels = [], []
-    y = y0
-    sections = [("inset", _inset_label(g.factor), g.window * g.factor, g.window * g.factor, g.factor),
-                *((part, text, g.panel, g.side if part == "spectrum" else g.panel, 1)
-                  for part, text in SIDE_LABELS.items())]
-    for part, text, height, width, factor in sections:
+    inset = g.window * g.factor
+    sections = [("inset", _inset_label(g.factor), inset, inset, g.factor),
+                *((part, text, g.panel, g.panel, 1)
+                  for part, text in (SIDE_LABELS_BESIDE if g.side_grid else SIDE_LABELS).items())]
+    if g.side_grid:
+        cell = (g.side - GAP) // 2
+        spots = [(sx, y0), (sx + cell + GAP, y0)]
+        row2 = y0 + g.part_pitch + max(inset, g.panel) + GAP
+        spots += [(sx, row2), (sx + cell + GAP, row2)]
+        spectrum_w = cell
+    else:
+        spots, y = [], y0
+        for _, _, height, _, _ in sections:
+            spots.append((sx, y))
+            y += g.part_pitch + height + GAP
+        spectrum_w = g.side
+    for (part, text, height, width, factor), (x, y) in zip(sections, spots):
         if g.labelled:
-            labels.append(Label(owner, f"{part} label", text, sx, y, label))
-        boxes.append(Box(owner, part, sx, y + g.part_pitch, width, height, factor))
-        y += g.part_pitch + (g.window * g.factor if part == "inset" else g.panel) + GAP
+            labels.append(Label(owner, f"{part} label", text, x, y, label))
+        boxes.append(Box(owner, part, x, y + g.part_pitch, spectrum_w if part == "spectrum" else width, height,
+                         factor))
     if g.labelled:
-        labels.append(Label(owner, "axis0", AXIS_LABELS[0], sx, y - GAP, label))
-        labels.append(Label(owner, "axis1", AXIS_LABELS[1], sx + g.side, y - GAP, label, align="RIGHT"))
+        x, y = spots[-1]
+        y += g.part_pitch + g.panel
+        labels.append(Label(owner, "axis0", AXIS_LABELS[0], x, y, label))
+        labels.append(Label(owner, "axis1", AXIS_LABELS[1], x + spectrum_w, y, label, align="RIGHT"))
     return boxes, labels
 
 
@@ -384,25 +477,26 @@ def _inset(side: int, w: int, h: int) -> tuple[int, int]:
 
 
 def _key_rows(key: dict, g: _Geometry) -> list[tuple[str, str, str]]:
-    """The key's rows (kind, left text, right text) that its tile's height holds, at least _key_minimum, in
-    this order: the
+    """The key's rows (kind, left text, right text), all of them, in this order: the
     error scale's name and its colour bar, the legend of the generation-order colours, dE spelled out;
     for compact tiles the side column's parts; the inset; how to read the spectrum."""
     rows = [("text", key.get("scale", "error"), ""),
             ("scale", key.get("lo", "0"), key.get("hi", "max")),
             ("legend", key.get("first", "order: first"), key.get("last", "last sample")),
             ("text", key.get("dE", "dE = mean CIEDE2000 difference"), ""),
-            ("text", key.get("seconds", "s = generation+render+accumulate"), "")]
+            ("text", key.get("seconds", "s = generate+render+accumulate"), "")]
     if not g.labelled:
-        rows += COMPACT_KEY
+        rows += COMPACT_KEY_BESIDE if g.side_grid else COMPACT_KEY
     rows += [("text", key.get("inset", f"inset: worst {g.window}x{g.window} px, x{g.factor}"), ""),
-             ("text", key.get("spectrum", "spectrum: log power, dashed = white"), "")]
-    return rows[:max(_key_minimum(g.labelled), (g.column - g.img_h - GAP) // g.pitch)]
+             ("text", key.get("spectrum", "spectrum dashed = white noise"), "")]
+    room = g.tile_h if g.beside else g.column - g.img_h - GAP  # beside: the key may run down to the tile's foot
+    return rows[:max(_key_minimum(g.labelled, False), room // g.pitch)]
 
 
-def _key_minimum(labelled: bool) -> int:
-    """Rows the tile grows for: KEY_ROWS; on a compact board (many small tiles) the error scale and its bar."""
-    return KEY_ROWS if labelled else 2
+def _key_minimum(labelled: bool, full: bool = True) -> int:
+    """Rows the tile grows for: every row of the key (with labelled parts always; a compact tile, on a board of
+    many small tiles, may keep only the error scale and its bar, and the rows that fit after them)."""
+    return KEY_ROWS + (0 if labelled else len(COMPACT_KEY)) if labelled or full else 2
 
 
 def _key_width(rows: list[tuple[str, str, str]], label: int) -> int:
