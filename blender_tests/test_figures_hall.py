@@ -115,3 +115,68 @@ def test_the_readmes_three_scene_board_fills_the_frame(tmp_path):
 
     for t in drawn["texts"]:  # the glyphs Blender drew are no wider than the plan allowed them
         assert t["measured_width"] <= text_width(t["text"], t["size"]), t
+
+
+# -- colours a projector keeps --------------------------------------------------------------------------------
+
+def _relative_luminance(rgb) -> float:
+    """WCAG 2.x relative luminance of a linear RGB colour (the scenes' colours are linear): 0.2126 R + 0.7152 G
+    + 0.0722 B."""
+    r, g, b = (float(c) for c in rgb)
+    return 0.2126 * r + 0.7152 * g + 0.0722 * b
+
+
+def _contrast(a, b) -> float:
+    lo, hi = sorted((_relative_luminance(a), _relative_luminance(b)))
+    return (hi + 0.05) / (lo + 0.05)
+
+
+def _scene_colours(path):
+    import tomllib
+
+    params = tomllib.loads(path.read_text())["params"]
+    return [(k, v) for k, v in params.items() if isinstance(v, list) and len(v) == 3
+            and all(isinstance(c, (int, float)) for c in v) and ("colo" in k or k in (
+                "dark", "light", "low", "high", "background"))]
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "scenes").glob("*.toml")), ids=lambda p: p.stem)
+def test_every_scenes_two_main_colours_contrast_at_least_3_to_1(path):
+    """Every scene file in scenes/ (read, not listed here): its two main colours, the first two colours of its
+    [params] by the scenes' convention (the pattern and what it lies on), have a WCAG contrast ratio >= 3:1."""
+    colours = _scene_colours(path)
+    assert len(colours) >= 2, colours
+    (na, a), (nb, b) = colours[:2]
+    assert _contrast(a, b) >= 3.0, (path.stem, na, nb, round(_contrast(a, b), 2))
+
+
+def test_contrast_oracle_matches_wcag_examples():
+    assert _contrast([1, 1, 1], [0, 0, 0]) == pytest.approx(21.0)
+    assert _contrast([0.5, 0.5, 0.5], [0.5, 0.5, 0.5]) == pytest.approx(1.0)
+    # The old fence (plank [0.85, 0.62, 0.38] on sky [0.35, 0.55, 0.85]) was 1.2:1.
+    assert _contrast([0.85, 0.62, 0.38], [0.35, 0.55, 0.85]) == pytest.approx(1.21, abs=0.01)
+
+
+def test_figures_use_the_one_colour_blind_safe_palette():
+    """The palette (addon/core/figures/palette.py, Okabe-Ito) keeps its first six colours apart (CIEDE2000 >= 10
+    between every two) for full protanomaly and deuteranomaly (Machado et al. 2009, colour-science); the order
+    colours, the spectrum curve and Whitted's phases are palette colours."""
+    import itertools
+
+    import colour
+    import numpy as np
+
+    from addon.blender.classroom import WHITTED_PHASES
+    from addon.core.figures import raster
+    from addon.core.figures.palette import PALETTE, hex
+
+    linear = colour.cctf_decoding(np.array(PALETTE[:6]) / 255, function="sRGB")
+    for kind in ("Protanomaly", "Deuteranomaly"):
+        seen = np.clip(linear @ colour.blindness.matrix_cvd_Machado2009(kind, 1.0).T, 0, 1)
+        lab = colour.XYZ_to_Lab(colour.RGB_to_XYZ(seen, "sRGB", apply_cctf_decoding=False))
+        worst = min(float(colour.delta_E(lab[i], lab[j], method="CIE 2000"))
+                    for i, j in itertools.combinations(range(6), 2))
+        assert worst >= 10, (kind, worst)
+    for c in (raster.ORDER_FIRST, raster.ORDER_LAST, raster.CURVE, *WHITTED_PHASES.values()):
+        assert tuple(c) in PALETTE
+    assert hex(0) == "#0072b2"

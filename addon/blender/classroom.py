@@ -21,6 +21,7 @@ import numpy as np
 
 from ..core.figures import raster as figures
 from ..core.figures.classroom import ADAPTIVE_SPP, Preset, preset
+from ..core.figures.palette import OKABE_ITO
 from ..core.measures.metrics import rmse
 from ..core.render.exr_io import srgb_bytes, write_png
 from ..core.render.render_job import RenderSpec, finish, run_render
@@ -205,7 +206,7 @@ def _adaptive(p: Preset, out: Path, small: bool, tick) -> Outcome:
     return _write_figure(out, p.name, figures.labelled_tiles(panels, labels, 2 if small else 4), errors=errors)
 
 
-WHITTED_PHASES = {1: (30, 90, 255), 2: (20, 180, 60), 3: (240, 60, 30)}
+WHITTED_PHASES = {1: OKABE_ITO["blue"], 2: OKABE_ITO["bluish_green"], 3: OKABE_ITO["vermillion"]}
 
 
 def _whitted(p: Preset, out: Path, small: bool, tick) -> Outcome:

@@ -15,12 +15,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from .palette import OKABE_ITO
+
 # A perceptually ordered dark-blue -> teal -> yellow ramp (viridis-like stops); no colormap
 # library ships inside Blender, so the five stops are interpolated here.
 _RAMP = np.array([[0.267, 0.005, 0.329], [0.230, 0.322, 0.546], [0.128, 0.567, 0.551],
                   [0.369, 0.789, 0.383], [0.993, 0.906, 0.144]])
-# Generation order, first -> last sample: the colours of the point clouds' material (blue -> orange).
-ORDER_FIRST, ORDER_LAST = (26, 51, 255), (255, 77, 13)
+# Generation order, first -> last sample: blue -> orange (palette.py: Okabe-Ito, colour-blind safe).
+ORDER_FIRST, ORDER_LAST = OKABE_ITO["blue"], OKABE_ITO["orange"]
+CURVE = OKABE_ITO["blue"]  # plot lines (the error spectrum)
 INK = (20, 20, 20)
 LABEL_FRACTION = 0.02  # a label's font size >= 2 % of the height of the 16:9 frame the figure fits
 MIN_LABEL = 12  # px: never smaller than this, whatever the figure
@@ -166,7 +169,7 @@ def error_spectrum_image(spectrum: dict, width: int, height: int) -> np.ndarray:
 
         for x0 in range(left, right - 2, 6):  # the white level, dashed
             draw.line([(x0, y_of(white)), (x0 + 3, y_of(white))], fill=(150, 150, 150))
-        draw.line(list(zip(x.tolist(), y_of(logp).tolist())), fill=(30, 60, 200), width=2)
+        draw.line(list(zip(x.tolist(), y_of(logp).tolist())), fill=CURVE, width=2)
     draw.line([(left, top), (left, bottom), (right, bottom)], fill=(60, 60, 60))  # y and x axes
     for tx in (left, (left + right) // 2, right):
         draw.line([(tx, bottom), (tx, height - 1)], fill=(60, 60, 60))
