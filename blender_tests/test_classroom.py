@@ -57,8 +57,8 @@ def test_wagon_wheel_video_mp4_and_gif(tmp_path):
         gif.seek(i)
         frames.append(np.asarray(gif.convert("RGB"), np.int16))
     assert all(np.abs(a - b).max() > 0 for a, b in zip(frames, frames[1:]))  # it moves
-    n, size = _mp4_frames(tmp_path / "wagon_wheel.mp4")
-    assert n == 6 and size == gif.size and size[0] % 2 == 0 and size[1] % 2 == 0
+    n, size = _mp4_frames(tmp_path / "wagon_wheel.mp4")  # the MP4 holds the clip 3 times (it loops anywhere)
+    assert record["loop_frames"] == 6 and n == 3 * 6 and size == gif.size and size[0] % 2 == 0 and size[1] % 2 == 0
 
 
 def test_mitchell_incremental_video_holds_at_the_lecture_counts(tmp_path):
@@ -69,17 +69,19 @@ def test_mitchell_incremental_video_holds_at_the_lecture_counts(tmp_path):
 
     gif = Image.open(tmp_path / "mitchell_incremental.gif")
     n, _ = _mp4_frames(tmp_path / "mitchell_incremental.mp4")
-    assert n >= 3 * 8  # each of 10, 40, 160 held for 8 frames
+    loop = json.loads((tmp_path / "mitchell_incremental.json").read_text())["loop_frames"]
+    assert loop >= 3 * 8 and n == 3 * loop  # each of 10, 40, 160 held for 8 frames; the MP4 holds 3 loops
     total = 0
     for i in range(gif.n_frames):  # Pillow folds a held frame into one with the summed duration
         gif.seek(i)
         total += gif.info["duration"]
-    assert abs(total - n * 125) <= 10 * gif.n_frames  # centiseconds per GIF frame
+    assert abs(total - loop * 125) <= 10 * gif.n_frames  # centiseconds per GIF frame
     assert (tmp_path / "mitchell_incremental.blend").is_file()
     record = json.loads((tmp_path / "mitchell_incremental.json").read_text())
     _labels_readable(record)  # the legend of the order colours is there, in the figure and the video
     for kind in ("figure", "video"):
-        assert {"first", "last sample" if kind == "figure" else "last sample so far"} <= {
+        # (the video's colours run to the last of its 160 samples in every frame: one colour scale)
+        assert {"first", "last sample" if kind == "figure" else "last sample (160)"} <= {
             lab["text"] for lab in record["text"][kind]["labels"]}
 
 
@@ -198,7 +200,7 @@ def test_flicker_video_plays_forward_and_back(tmp_path):
     for i in range(gif.n_frames):
         gif.seek(i)
         frames.append(np.asarray(gif.convert("RGB"), np.int16))
-    assert len(frames) == 10 and _mp4_frames(tmp_path / "flicker.mp4")[0] == 10
+    assert len(frames) == 10 and _mp4_frames(tmp_path / "flicker.mp4")[0] == 3 * 10  # the MP4: 3 loops
     order = [0, 1, 2, 3, 4, 5, 4, 3, 2, 1]  # which rendered frame each video frame shows
     for i, k in enumerate(order):
         assert np.array_equal(frames[i], frames[k]), (i, k)

@@ -25,10 +25,10 @@ from ..core.figures.palette import OKABE_ITO
 from ..core.measures.metrics import rmse
 from ..core.render.exr_io import srgb_bytes, write_png
 from ..core.render.render_job import RenderSpec, finish, run_render
-from ..core.samplers.registry import METHODS, generate, nearest_n
+from ..core.samplers.registry import METHODS, generate_many, nearest_n
 from ..core.scenes.scene_spec import load_scene
 from .classroom_live import mitchell_points, reveal_scene
-from .video import ffmpeg_available, write_videos
+from .video import MP4_LOOPS, ffmpeg_available, write_videos
 
 
 @dataclass
@@ -39,6 +39,7 @@ class Outcome:
     files: list[Path] = field(default_factory=list)
     errors: dict[str, float] = field(default_factory=dict)
     text: dict[str, dict] = field(default_factory=dict)  # where the labels went: figures.Figure.text_json()
+    record: dict = field(default_factory=dict)  # more fields for <name>.json (periodogram_draws, loop_frames, ...)
 
 
 def _write_figure(out: Path, name: str, figure: figures.Figure, **more) -> Outcome:
@@ -135,20 +136,30 @@ def _frames(p: Preset, out: Path, small: bool, tick) -> Outcome:
     if p.there_and_back:
         video += video[-2:0:-1]
     files = write_videos([v.pixels for v in video], out, p.name, p.fps)
+    loop = {"loop_frames": len(video), "mp4_loops": MP4_LOOPS if ffmpeg_available() else 0}
     shown = [f for f in p.strip if f in use] or use[: min(5, len(use))]
     figure = figures.frame_strip([str(f) for f in shown],
                                  [(label, [row[use.index(f)] for f in shown]) for label, row in tiles.items()],
                                  2 if small else 3)
     return _write_figure(out, p.name, figure, files=files, text={"video": video[0].text_json()},
-                         errors={label: float(np.mean(e)) for label, e in errors.items()})
+                         errors={label: float(np.mean(e)) for label, e in errors.items()}, record=loop)
+
+
+PERIODOGRAM_DRAWS = 16  # independent draws averaged in a point-set figure's periodogram
 
 
 def _point_set(p: Preset, out: Path, small: bool, tick) -> Outcome:
+    """One draw of the method's points beside the periodogram averaged over PERIODOGRAM_DRAWS independent draws
+    (seeds from the same root; a deterministic method's draws are one set, its periodogram exact)."""
     n = nearest_n(p.method, 64 if small else 256)  # the allowed count nearest (a Fibonacci number, p^2)
-    pts = generate(p.method, n, seed=1)  # the registry's default parameters
-    figure = figures.point_set_figure(pts, f"{METHODS[p.method].label}: {n} points", 160 if small else 320,
-                                      16 if small else 32)
-    return _write_figure(out, p.name, figure)
+    draws = generate_many(p.method, n, PERIODOGRAM_DRAWS, seed=1)  # the registry's default parameters
+    k = 16 if small else 32
+    power = figures.mean_periodogram(draws, k)
+    identical = bool(all(np.array_equal(draws[0], d) for d in draws[1:]))
+    figure = figures.point_set_figure(draws[0], f"{METHODS[p.method].label}: {n} points", 160 if small else 320,
+                                      k, power=power, draws=PERIODOGRAM_DRAWS, identical=identical)
+    return _write_figure(out, p.name, figure, record={"periodogram_draws": PERIODOGRAM_DRAWS, "points": n,
+                                                      "periodogram_draws_identical": identical})
 
 
 def _mitchell_incremental(p: Preset, out: Path, small: bool, tick) -> Outcome:
@@ -173,7 +184,8 @@ def _mitchell_incremental(p: Preset, out: Path, small: bool, tick) -> Outcome:
                                   hold=dict.fromkeys(counts, 8))  # hold at the lecture's counts
     files = write_videos([v.pixels for v in video], out, p.name, 8)
     return _write_figure(out, p.name, figure, files=files + [out / f"{p.name}.blend"],
-                         text={"video": video[0].text_json()})
+                         text={"video": video[0].text_json()},
+                         record={"loop_frames": len(video), "mp4_loops": MP4_LOOPS if ffmpeg_available() else 0})
 
 
 def _adaptive(p: Preset, out: Path, small: bool, tick) -> Outcome:
@@ -250,6 +262,6 @@ def run_preset(name: str, out_dir, small: bool = False, progress=None) -> Path:
     record = {"name": name, "title": p.title, "caption": p.caption, "command": p.command(small),
               "seconds": round(seconds, 2), "errors": {k: round(v, 5) for k, v in outcome.errors.items()},
               "figure": outcome.figure.name, "files": [Path(f).name for f in outcome.files],
-              "video": ffmpeg_available() or None, "text": outcome.text}
+              "video": ffmpeg_available() or None, "text": outcome.text, **outcome.record}
     (out / f"{name}.json").write_text(json.dumps(record, indent=2))
     return outcome.figure

@@ -1,5 +1,8 @@
 """Videos of uint8 RGB frames: H.264 MP4 through Blender's own FFmpeg output (where the build has it)
-and an animated GIF through Pillow."""
+and an animated GIF through Pillow.
+
+Both loop anywhere: the GIF loops forever (its loop count 0), and the MP4 holds the clip MP4_LOOPS times over,
+so a player that plays a file once (no loop button, a slide) still shows the motion repeat."""
 
 from __future__ import annotations
 
@@ -11,6 +14,8 @@ import numpy as np
 
 from ..core.render.exr_io import write_png
 from .compat import has_media_type
+
+MP4_LOOPS = 3  # the clip repeated in every MP4
 
 
 def _even(frame: np.ndarray, size: tuple[int, int]) -> np.ndarray:
@@ -37,9 +42,10 @@ def ffmpeg_available() -> bool:
     return bool(getattr(bpy.app.build_options, "codec_ffmpeg", False))
 
 
-def write_mp4(frames: list[np.ndarray], path: Path, fps: int) -> Path:
+def write_mp4(frames: list[np.ndarray], path: Path, fps: int, loops: int = 1) -> Path:
     """An H.264 MP4 written by Blender's own FFmpeg output: the frames go in as an image strip
-    of the sequencer of a scratch scene whose render output is FFMPEG / MPEG-4 / H.264."""
+    of the sequencer of a scratch scene whose render output is FFMPEG / MPEG-4 / H.264; the clip
+    repeated loops times (each frame's PNG written once, named again by the strip)."""
     import bpy
 
     if not ffmpeg_available():
@@ -55,14 +61,15 @@ def write_mp4(frames: list[np.ndarray], path: Path, fps: int) -> Path:
         editor = scene.sequence_editor_create()
         strips = editor.strips if hasattr(editor, "strips") else editor.sequences  # 4.4+: strips
         strip = strips.new_image("frames", str(tmp / "00000.png"), 1, 1)
-        for i in range(1, len(frames)):
-            strip.elements.append(f"{i:05d}.png")
+        total = len(frames) * loops
+        for i in range(1, total):
+            strip.elements.append(f"{i % len(frames):05d}.png")
         strip.colorspace_settings.name = "sRGB"
         r = scene.render
         h, w = frames[0].shape[:2]
         r.resolution_x, r.resolution_y, r.resolution_percentage = w, h, 100
         r.fps, r.fps_base = int(fps), 1.0
-        scene.frame_start, scene.frame_end = 1, len(frames)
+        scene.frame_start, scene.frame_end = 1, total
         scene.view_settings.view_transform = "Standard"
         scene.view_settings.look = "None"
         im = r.image_settings
@@ -89,11 +96,12 @@ def write_mp4(frames: list[np.ndarray], path: Path, fps: int) -> Path:
 
 
 def write_videos(frames: list[np.ndarray], out: Path, name: str, fps: int) -> list[Path]:
-    """name.mp4 (Blender's FFmpeg) and name.gif (Pillow) from uint8 RGB frames."""
+    """name.mp4 (Blender's FFmpeg: the frames MP4_LOOPS times over) and name.gif (Pillow: once, looping
+    forever) from uint8 RGB frames, one loop of the clip."""
     size = (max(f.shape[0] for f in frames), max(f.shape[1] for f in frames))
     frames = [_even(f, size) for f in frames]
     files = []
     if ffmpeg_available():
-        files.append(write_mp4(frames, out / f"{name}.mp4", fps))
+        files.append(write_mp4(frames, out / f"{name}.mp4", fps, loops=MP4_LOOPS))
     files.append(write_gif(frames, out / f"{name}.gif", fps))
     return files

@@ -128,16 +128,19 @@ def marker_radius(n: int, size: int) -> float:
 
 
 def points_image(points: np.ndarray, size: int = 256, radius: float | None = None, order: bool = True,
-                 background=(255, 255, 255)) -> np.ndarray:
+                 background=(255, 255, 255), order_total: int | None = None) -> np.ndarray:
     """A point set in the unit square as coverage-weighted discs of one radius (colour by generation
-    order when asked, else ink), inside a grey frame. The unit square maps onto the frame's inside."""
+    order when asked, else ink), inside a grey frame. The unit square maps onto the frame's inside.
+    order_total: the points are the first of that many, coloured on that one scale (a prefix keeps the
+    colours it has in the whole set: a video of growing prefixes keeps one colour scale)."""
     pts = np.asarray(points, dtype=np.float64)[:, :2]
     img = np.empty((size, size, 3), np.uint8)
     img[...] = background
     img[[0, -1], :] = img[:, [0, -1]] = 160
     r = marker_radius(len(pts), size) if radius is None else radius
     centres = np.stack([1 + pts[:, 0] * (size - 2), 1 + (1.0 - pts[:, 1]) * (size - 2)], axis=1)
-    return draw_discs(img, centres, r, order_colours(len(pts)) if order else INK)
+    colours = order_colours(max(order_total or 0, len(pts)))[:len(pts)] if order else INK
+    return draw_discs(img, centres, r, colours)
 
 
 def periodogram_image(power: np.ndarray, size: int = 256) -> np.ndarray:
@@ -320,13 +323,28 @@ def frame_strip(header: list[str], rows: list[tuple[str, list[np.ndarray]]], fac
                    fraction=fraction)
 
 
-def point_set_figure(points: np.ndarray, title: str, size: int, k: int) -> Figure:
-    """A point set (coverage-weighted discs coloured by generation order, with their legend) beside its
-    periodogram (log power on the integer frequencies -k .. k, 0 at the centre)."""
+def mean_periodogram(draws: np.ndarray, k: int) -> np.ndarray:
+    """The periodogram (measures.analysis.periodogram, DC 0) averaged over independent draws (count, n, 2):
+    one draw's periodogram is noise around its expectation (an exponential variable per frequency); the mean of
+    D draws has 1/sqrt(D) of that noise, so the structure a method gives (a dark centre, peaks, streaks) shows."""
     from ..measures.analysis import periodogram
 
-    spectrum = periodogram_image(periodogram(points, k)["image"], size)[:size, :size]
-    return compose([[points_image(points, size), spectrum], [title, "periodogram (log power)"],
+    return np.mean([periodogram(d, k)["image"] for d in np.asarray(draws)], axis=0)
+
+
+def point_set_figure(points: np.ndarray, title: str, size: int, k: int, power: np.ndarray | None = None,
+                     draws: int = 1, identical: bool = False) -> Figure:
+    """A point set (coverage-weighted discs coloured by generation order, with their legend) beside its
+    periodogram (log power on the integer frequencies -k .. k, 0 at the centre): ``power`` where given (the
+    mean over ``draws`` independent draws, mean_periodogram), else the shown set's own."""
+    from ..measures.analysis import periodogram
+
+    power = periodogram(points, k)["image"] if power is None else power
+    spectrum = periodogram_image(power, size)[:size, :size]
+    what = "periodogram" if draws == 1 else f"mean periodogram of {draws} draws" if not identical else \
+        f"periodogram: {draws} draws, one set"
+    shown = title + (" (draw 1)" if draws > 1 and not identical else " (deterministic)" if identical else "")
+    return compose([[points_image(points, size), spectrum], [shown, f"{what} (log power)"],
                     [None, f"frequency -{k} .. {k}, 0 at the centre"], Legend()])
 
 
@@ -339,12 +357,13 @@ def prefix_panels(points: np.ndarray, counts: list[int], size: int) -> Figure:
 
 def reveal_frames(points: np.ndarray, steps: list[int], size: int, caption: str, hold: dict[int, int]) -> list[Figure]:
     """Video frames in which the points arrive in generation order: the first n of them for each n in
-    steps (a frame repeated hold[n] times), all at one marker size, with a caption and the legend."""
+    steps (a frame repeated hold[n] times), all at one marker size and on one colour scale (first sample to
+    the last of steps[-1]: a point never changes colour), with a caption and the legend."""
     radius = marker_radius(steps[-1], size)
     frames = []
-    for n in steps:
-        panel = points_image(points[:n], size, radius=radius)
-        frame = compose([panel, caption.format(n=n), Legend(last="last sample so far")], fraction=0.035)
+    for n in steps:  # one colour scale for every frame: sample i keeps its colour as the video plays
+        panel = points_image(points[:n], size, radius=radius, order_total=steps[-1])
+        frame = compose([panel, caption.format(n=n), Legend(last=f"last sample ({steps[-1]})")], fraction=0.035)
         frames += [frame] * hold.get(n, 1)
     return frames
 
