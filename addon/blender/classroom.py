@@ -40,6 +40,7 @@ class Outcome:
     errors: dict[str, float] = field(default_factory=dict)
     text: dict[str, dict] = field(default_factory=dict)  # where the labels went: figures.Figure.text_json()
     record: dict = field(default_factory=dict)  # more fields for <name>.json (periodogram_draws, loop_frames, ...)
+    measured: str = ""  # what the figure's panels measured, in words: appended to the caption
 
 
 def _write_figure(out: Path, name: str, figure: figures.Figure, **more) -> Outcome:
@@ -92,8 +93,13 @@ def _render(ev, spec, settings: dict) -> np.ndarray:
     return finish(run_render(run, ev)).image
 
 
+def _measured_sentence(values: dict[str, float], what: str, digits: int = 3) -> str:
+    return f"{what}: " + ", ".join(f"{k} {v:.{digits}f}" for k, v in values.items())
+
+
 def _comparison(p: Preset, out: Path, small: bool, tick) -> Outcome:
-    """The preset's variants of one scene side by side, each with its RMSE against the twin's reference."""
+    """The reference (what the box filter gives: the exact box integral where the twin has one), then the preset's
+    variants of one scene, each with its RMSE and alias energy against that reference; the caption gets them."""
     spec = _scene_spec(p.scene, small)
     images = []
     with _cycles(spec) as ev:
@@ -103,8 +109,92 @@ def _comparison(p: Preset, out: Path, small: bool, tick) -> Outcome:
     reference = _reference(spec, spec.frame, 1)
     labels = [label for label, _ in p.variants]
     errors = {label: rmse(image, reference) for label, image in zip(labels, images)}
-    figure = figures.labelled_tiles([srgb_bytes(image) for image in images], labels, 2 if small else 4)
-    return _write_figure(out, p.name, figure, errors=errors)
+    alias = {label: alias_energy(image, reference, spec) for label, image in zip(labels, images)}
+    tiles = [srgb_bytes(reference)] + [srgb_bytes(image) for image in images]
+    lines = [["reference", "(box filter)"]] + [[label, f"RMSE {errors[label]:.4f}", f"alias energy {alias[label]:.4f}"]
+                                               for label in labels]
+    measured = (f"Measured against the reference: {_measured_sentence(errors, 'RMSE')}; "
+                f"{_measured_sentence(alias, 'alias energy', 4)}.")
+    record: dict = {"alias_energy": {k: round(v, 5) for k, v in alias.items()}}
+    left_ref = residual_alias(reference, spec)
+    if left_ref is not None:  # what is left past Nyquist, the reference's own included
+        left = {label: residual_alias(image, spec) or 0.0 for label, image in zip(labels, images)}
+        lines[0].append(f"pattern left {left_ref:.4f}")
+        for line, label in zip(lines[1:], labels):
+            line.append(f"pattern left {left[label]:.4f}")
+        last = labels[-1]
+        measured += (f" Pattern left past Nyquist (the low-passed difference from the flat grey an ideal filter "
+                     f"gives): reference {left_ref:.4f}, " + ", ".join(f"{k} {v:.4f}" for k, v in left.items())
+                     + f": {last} keeps {left[last] / max(left_ref, 1e-9):.1f} times what the box-filtered "
+                     "reference itself keeps, the residual aliasing the box filter passes.")
+        record["pattern_left"] = {"reference": round(left_ref, 5), **{k: round(v, 5) for k, v in left.items()}}
+    figure = figures.labelled_tiles(tiles, lines, 2 if small else 4)
+    return _write_figure(out, p.name, figure, errors=errors, measured=measured, record=record)
+
+
+def alias_energy(image: np.ndarray, reference: np.ndarray, spec) -> float:
+    """The study's alias energy (core.study.sweep.alias_energy: RMS of the Gaussian-low-passed error, sigma 2 px,
+    where the zone plate's rings pass Nyquist); on another scene the same RMS over the whole frame (the moire
+    grid is past Nyquist everywhere). Low-passed, so it counts false rings and bands, and coarse noise."""
+    from scipy.ndimage import gaussian_filter
+
+    from ..core.study.sweep import alias_energy as zone_plate_alias
+
+    measured = zone_plate_alias(image, reference, spec)
+    if measured is not None:
+        return measured
+    low = gaussian_filter((np.asarray(image) - reference).mean(axis=2), sigma=2.0)
+    return float(np.sqrt(np.mean(low ** 2)))
+
+
+RESIDUAL_SCENES = {"zone_plate", "moire"}  # scenes whose ideal low-passed image is flat where they pass Nyquist
+
+
+def residual_alias(image: np.ndarray, spec) -> float | None:
+    """What is left of the pattern past Nyquist: alias_energy of the image against the flat grey an ideal low-pass
+    filter gives there (zone plate: 0.5, the mean of its rings; moire: the image's mean, the grid's coverage mix).
+    The box-filtered reference has some too: a one-pixel box is a poor low-pass and passes part of what lies past
+    Nyquist, so no number of samples removes it. None on other scenes (their low frequencies are real)."""
+    if spec.kind not in RESIDUAL_SCENES:
+        return None
+    image = np.asarray(image, dtype=np.float64)[..., :3]
+    flat = np.full_like(image, 0.5 if spec.kind == "zone_plate" else float(image.mean()))
+    return alias_energy(image, flat, spec)
+
+
+def _same_spp(p: Preset, out: Path, small: bool, tick) -> Outcome:
+    """The same sample count, several methods, one row per scene: the reference, then each method, with its RMSE
+    and alias energy under it; the caption gets the measured numbers and what they rank."""
+    rows: list = []
+    errors, measured, sentences = {}, {}, []
+    factor = 2 if small else 3
+    for scene in p.scenes:
+        spec = _scene_spec(scene, small)
+        with _cycles(spec) as ev:
+            images = []
+            for _, variant in p.variants:
+                images.append(_render(ev, spec, variant))
+                tick()
+        reference = _reference(spec, spec.frame, 1)
+        labels = [label for label, _ in p.variants]
+        r = {label: rmse(image, reference) for label, image in zip(labels, images)}
+        a = {label: alias_energy(image, reference, spec) for label, image in zip(labels, images)}
+        title = load_scene(scene).title
+        errors.update({f"{scene}: {k}": v for k, v in r.items()})
+        measured[scene] = {k: {"rmse": round(r[k], 5), "alias_energy": round(a[k], 5)} for k in labels}
+        rows.append(f"{title}: {p.variants[0][1]['spp']} samples per pixel each")
+        rows.append([figures.magnify(srgb_bytes(reference), factor),
+                     *(figures.magnify(srgb_bytes(im), factor) for im in images)])
+        rows.append(["reference", *labels])
+        rows.append(["(box filter)", *(f"RMSE {r[k]:.4f}" for k in labels)])
+        rows.append([None, *(f"alias energy {a[k]:.4f}" for k in labels)])
+        best_r, best_a = min(labels, key=r.get), min(labels, key=a.get)
+        sentences.append(f"{title}: RMSE " + ", ".join(f"{k} {r[k]:.3f}" for k in labels)
+                         + "; alias energy " + ", ".join(f"{a[k]:.4f}" for k in labels)
+                         + f". Lowest RMSE: {best_r}; lowest alias energy: {best_a}.")
+    figure = figures.compose(rows)
+    return _write_figure(out, p.name, figure, errors=errors, record={"measured": measured},
+                         measured=" ".join(sentences))
 
 
 def frame_renders(p: Preset, small: bool, labels=None, with_reference: bool = False, resolution=None):
@@ -235,7 +325,8 @@ def _whitted(p: Preset, out: Path, small: bool, tick) -> Outcome:
     return _write_figure(out, p.name, figure)
 
 
-MAKERS = {"comparison": _comparison, "frames": _frames, "points": _point_set, "mitchell": _mitchell_incremental,
+MAKERS = {"comparison": _comparison, "same_spp": _same_spp,
+          "frames": _frames, "points": _point_set, "mitchell": _mitchell_incremental,
           "adaptive": _adaptive, "whitted": _whitted}  # one figure maker per kind of preset
 
 
@@ -259,7 +350,8 @@ def run_preset(name: str, out_dir, small: bool = False, progress=None) -> Path:
     seconds = time.perf_counter() - t0
     if progress is not None and done < total:
         progress(total, total)
-    record = {"name": name, "title": p.title, "caption": p.caption, "command": p.command(small),
+    caption = " ".join(filter(None, [p.caption, outcome.measured]))  # the preset's words, then its numbers
+    record = {"name": name, "title": p.title, "caption": caption, "command": p.command(small),
               "seconds": round(seconds, 2), "errors": {k: round(v, 5) for k, v in outcome.errors.items()},
               "figure": outcome.figure.name, "files": [Path(f).name for f in outcome.files],
               "video": ffmpeg_available() or None, "text": outcome.text, **outcome.record}

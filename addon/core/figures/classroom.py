@@ -2,6 +2,7 @@
 
 A preset names its kind of figure (``comparison``: variants of one scene side by side; ``frames``:
 rows of consecutive frames, as a video and a strip; ``points``: a point set and its periodogram;
+``same_spp``: the same variants on several scenes, one row per scene (methods at the same sample count);
 ``mitchell``, ``adaptive``, ``whitted``: the lecture's special figures), the scene and the
 variants it renders (RenderSpec settings), its caption, and the settings of its live Blender scene.
 addon/blender/classroom.py draws each kind; addon/blender/classroom_live.py opens the live scenes.
@@ -13,7 +14,7 @@ from dataclasses import dataclass
 
 from ..samplers.registry import METHODS
 
-KINDS = ("comparison", "frames", "points", "mitchell", "adaptive", "whitted")
+KINDS = ("comparison", "same_spp", "frames", "points", "mitchell", "adaptive", "whitted")
 ADAPTIVE_SPP = 9  # the adaptive budget in samples per pixel, and uniform jitter's spp (3 x 3) at the same total
 
 
@@ -33,6 +34,7 @@ class Preset:
     # return to its start loops without a jump (every step, the loop's too, one frame's step)
     method: str | None = None  # kind "points": the registry method
     live: dict | None = None  # scene + sampling settings of the live scene (None: a point-set scene)
+    scenes: tuple[str, ...] = ()  # kind "same_spp": the scenes, one row each (scene is the first)
 
     def frames_for(self, small: bool) -> tuple[int, ...]:
         return self.small_frames if small else self.frames
@@ -41,6 +43,8 @@ class Preset:
         """Units of progress while the preset runs: one a frame, one a rendered tile, else one."""
         if self.kind == "frames":
             return len(self.frames_for(small))
+        if self.kind == "same_spp":
+            return len(self.variants) * len(self.scenes)
         return len(self.variants) if self.kind == "comparison" else 1
 
     def command(self, small: bool = False) -> str:
@@ -67,6 +71,12 @@ def _comparison(name, title, scene, variants, caption, live: int = 1) -> Preset:
                   live={"scene": scene, **variants[live][1]})
 
 
+SAME_SPP = 4  # the equal-sample-count figure's spp: a 2 x 2 grid, past whose Nyquist the scenes' corners are
+SAME_SPP_VARIANTS = (("regular grid", {"method": "regular", "mode": "shared"}),
+                     ("jitter", {"method": "jitter", "mode": "shift"}),
+                     ("random", {"method": "random", "mode": "independent"}),
+                     ("Poisson disk", {"method": "poisson", "mode": "rotate_shift"}))
+
 # The wagon wheel turns 23/24 of a spoke spacing a frame (scenes/wagon_wheel.toml): 24 frames are one
 # seamless loop (frame 25 looks like frame 1), one second at 24 fps.
 WHEEL_LOOP = tuple(range(1, 25))
@@ -81,15 +91,30 @@ _PRESETS = [
                 "A slanted edge and thin lines at one sample per pixel show staircases and broken lines "
                 "(jaggies); more jittered samples give the edge its true partial coverage."),
     _comparison("moire", "Moire of a dense line grid", "moire", [ONE_SPP, ("64 spp jitter", _jitter(64))],
-                "A line grid near the pixel pitch beats against the regular sample grid: large moire bands that "
-                "are not in the scene. Jitter removes the bands and leaves noise."),
+                "A line grid near the pixel pitch beats against the regular sample grid: at 1 spp, large bands that "
+                "are not in the scene. 64 jittered samples per pixel remove those and add fine noise, but a faint "
+                "moire lattice is left, and the reference (the exact box-filtered image) shows it too: a one-pixel "
+                "box is a poor low-pass filter and passes part of the grid's frequencies past Nyquist, so more "
+                "samples cannot remove it; a smoother filter (Gaussian, Mitchell) would."),
     _comparison("fence", "Picket fence in perspective", "fence", [ONE_SPP, ("64 spp jitter", _jitter(64))],
                 "Pickets shrinking with distance fall below the pixel spacing: at 1 spp some vanish and the rest "
-                "make a false slow rhythm."),
+                "make a false slow rhythm; 64 jittered samples per pixel blend the far planks into the sky as the "
+                "reference does."),
     _comparison("zone_plate", "Zone plate past Nyquist", "zone_plate",
                 [ONE_SPP, ("64 spp Poisson disk", {"method": "poisson", "spp": 64, "mode": "rotate_shift"})],
-                "Rings of rising frequency: past the Nyquist limit the regular grid shows phantom ring centres; "
-                "a Poisson-disk pattern (blue noise) trades them for noise."),
+                "Rings of rising frequency: past the Nyquist limit one sample at each pixel centre shows phantom ring "
+                "centres. 64 Poisson-disk samples per pixel (blue noise) turn most of them into fine noise, but faint "
+                "phantom centres are left at the sides, and the reference (the exact box-filtered image) has them "
+                "too: the box filter passes residual aliasing, which no sample pattern removes."),
+    Preset("same_spp", f"Same sample count: regular, jitter, random and Poisson disk at {SAME_SPP} spp",
+           "same_spp",
+           f"Four ways to place the same {SAME_SPP} samples in every pixel, on the zone plate and the moire grid, "
+           "each with its RMSE and alias energy (the low-passed error: wrong rings or bands, and the noise that "
+           "is coarse enough to be seen as blotches) against the exact box-filtered reference. The reference "
+           "itself keeps phantom ring centres at the zone plate's sides and a lattice on the moire grid: the box "
+           "filter passes that residual aliasing, whatever the samples.",
+           "zone_plate", tuple((label, dict(v, spp=SAME_SPP)) for label, v in SAME_SPP_VARIANTS),
+           scenes=("zone_plate", "moire"), live={"scene": "zone_plate", **dict(SAME_SPP_VARIANTS[3][1], spp=SAME_SPP)}),
     Preset("flicker", "Slow motion: small objects flicker at 1 spp", "frames",
            "Objects smaller than a pixel moving 0.13 px per frame, in slow motion (6 frames/s): at 1 spp they "
            "blink on and off as they cross sample positions; with 16 samples in space and time they glide. "
