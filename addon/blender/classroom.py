@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from ..core.figures import raster as figures
-from ..core.figures.classroom import ADAPTIVE_SPP, Preset, preset
+from ..core.figures.classroom import ADAPTIVE_SPP, PERIODOGRAM_DRAWS, Preset, preset
 from ..core.figures.palette import OKABE_ITO
 from ..core.measures.metrics import rmse
 from ..core.render.exr_io import srgb_bytes, write_png
@@ -231,11 +231,11 @@ def _frames(p: Preset, out: Path, small: bool, tick) -> Outcome:
     figure = figures.frame_strip([str(f) for f in shown],
                                  [(label, [row[use.index(f)] for f in shown]) for label, row in tiles.items()],
                                  2 if small else 3)
+    mean = {label: float(np.mean(e)) for label, e in errors.items()}
+    measured = (f"Measured over {len(use)} frames against the motion-blurred truth (16 time samples of the twin): "
+                f"mean {_measured_sentence(mean, 'RMSE')}.")
     return _write_figure(out, p.name, figure, files=files, text={"video": video[0].text_json()},
-                         errors={label: float(np.mean(e)) for label, e in errors.items()}, record=loop)
-
-
-PERIODOGRAM_DRAWS = 16  # independent draws averaged in a point-set figure's periodogram
+                         errors=mean, record=loop, measured=measured)
 
 
 def _point_set(p: Preset, out: Path, small: bool, tick) -> Outcome:
@@ -248,8 +248,18 @@ def _point_set(p: Preset, out: Path, small: bool, tick) -> Outcome:
     identical = bool(all(np.array_equal(draws[0], d) for d in draws[1:]))
     figure = figures.point_set_figure(draws[0], f"{METHODS[p.method].label}: {n} points", 160 if small else 320,
                                       k, power=power, draws=PERIODOGRAM_DRAWS, identical=identical)
-    return _write_figure(out, p.name, figure, record={"periodogram_draws": PERIODOGRAM_DRAWS, "points": n,
-                                                      "periodogram_draws_identical": identical})
+    radius = np.hypot(*np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1)))
+    low = float(power[(radius > 0) & (radius <= k / 8)].mean())  # white noise: 1 at every frequency
+    peak = float(power.max() / power[radius > 0].mean())
+    what = "the one set's periodogram (deterministic: every draw is this set)" if identical else \
+        f"the periodogram averaged over {PERIODOGRAM_DRAWS} independent draws"
+    measured = (f"Measured on {what}: mean power at the lowest frequencies (0 < |k| <= {k // 8}) {low:.2f} "
+                f"(white noise 1; below 1 is the dark centre of a blue-noise or stratified pattern), strongest peak "
+                f"{peak:.1f} times the mean power.")
+    return _write_figure(out, p.name, figure, measured=measured,
+                         record={"periodogram_draws": PERIODOGRAM_DRAWS, "points": n,
+                                 "periodogram_draws_identical": identical, "low_frequency_power": round(low, 4),
+                                 "peak_over_mean": round(peak, 2)})
 
 
 def _mitchell_incremental(p: Preset, out: Path, small: bool, tick) -> Outcome:
@@ -273,9 +283,20 @@ def _mitchell_incremental(p: Preset, out: Path, small: bool, tick) -> Outcome:
     video = figures.reveal_frames(pts, steps, 200 if small else 540, "best candidate: {n} samples",
                                   hold=dict.fromkeys(counts, 8))  # hold at the lecture's counts
     files = write_videos([v.pixels for v in video], out, p.name, 8)
-    return _write_figure(out, p.name, figure, files=files + [out / f"{p.name}.blend"],
+    from scipy.spatial import cKDTree
+
+    def closest(q: np.ndarray) -> float:  # the closest pair's distance, in units of the spacing 1/sqrt(n)
+        return float(cKDTree(q).query(q, k=2)[0][:, 1].min() * np.sqrt(len(q)))
+
+    spread = {n: closest(pts[:n]) for n in counts}
+    randoms = {n: closest(generate_many("random", n, 1, seed=1)[0]) for n in counts}
+    measured = ("Measured: the closest two points of each prefix, in units of the spacing 1/sqrt(n): "
+                + ", ".join(f"{n}: {d:.2f}" for n, d in spread.items()) + " (uniform random points: "
+                + ", ".join(f"{d:.2f}" for d in randoms.values()) + ").")
+    return _write_figure(out, p.name, figure, files=files + [out / f"{p.name}.blend"], measured=measured,
                          text={"video": video[0].text_json()},
-                         record={"loop_frames": len(video), "mp4_loops": MP4_LOOPS if ffmpeg_available() else 0})
+                         record={"loop_frames": len(video), "mp4_loops": MP4_LOOPS if ffmpeg_available() else 0,
+                                 "closest_pair_over_spacing": {str(n): round(d, 3) for n, d in spread.items()}})
 
 
 def _adaptive(p: Preset, out: Path, small: bool, tick) -> Outcome:
@@ -305,24 +326,45 @@ def _adaptive(p: Preset, out: Path, small: bool, tick) -> Outcome:
     labels = [[k if k != "adaptive" else f"adaptive {result.mean_spp:.1f} spp", *note,
                f"RMSE {errors[k]:.4f}"] for k, note in zip(images, notes)]
     labels.append(["samples per pixel", f"dark 0 .. yellow {int(spp_map.max())}"])
-    return _write_figure(out, p.name, figures.labelled_tiles(panels, labels, 2 if small else 4), errors=errors)
+    measured = (f"Measured against the exact box integral: {_measured_sentence(errors, 'RMSE', 4)}; adaptive used "
+                f"{result.total_samples} samples, uniform jitter {budget}.")
+    return _write_figure(out, p.name, figures.labelled_tiles(panels, labels, 2 if small else 4), errors=errors,
+                         measured=measured)
 
 
 WHITTED_PHASES = {1: OKABE_ITO["blue"], 2: OKABE_ITO["bluish_green"], 3: OKABE_ITO["vermillion"]}
 
 
 def _whitted(p: Preset, out: Path, small: bool, tick) -> Outcome:
-    """Whitted's recursive refinement: the samples of phases I, II, III over the image."""
+    """Whitted's recursive refinement: the samples of phases I, II, III over the image, over the outline of the
+    true geometry (the scene's analytic twin on the magnified grid), and how many samples land on a thin line."""
     from ..core.refine.whitted import WhittedSpec, whitted_render
+    from ..core.scenes.twins import TwinEvaluator
 
     spec = _scene_spec(p.scene, small, (12, 8) if small else (24, 16))
     with _cycles(spec) as ev:
         result = finish(whitted_render(WhittedSpec(depth=2, threshold=0.2), ev, spec.width, spec.height))
+    factor, unit = (16 if small else 32), 2 ** 3
+    twin = TwinEvaluator(spec)
+    rows, cols = np.indices((spec.height * factor, spec.width * factor))
+    truth = twin.values((cols + 0.5) / factor, (rows + 0.5) / factor)
+    pts = np.asarray(result.samples, dtype=np.float64).reshape(-1, 3)
+    at = twin.values(pts[:, 0] / unit, pts[:, 1] / unit)
+    line = np.asarray(spec.params.get("line_color", [np.nan] * 3), dtype=np.float64)
+    on_line = int(np.all(np.isclose(at[:, :3], line), axis=1).sum())
+    line_px = int(np.all(np.isclose(truth[..., :3], line), axis=-1).sum())
     counts = " + ".join(str(c) for c in result.counts)
-    label = f"phases I (blue), II (green), III (red): {counts} = {result.total} of {result.possible} samples"
-    figure = figures.phase_figure(srgb_bytes(result.image), result.samples, 16 if small else 32, 2 ** 3, label,
-                                  WHITTED_PHASES)
-    return _write_figure(out, p.name, figure)
+    lines = [f"phases I (blue), II (green), III (vermillion): {counts} = {result.total} of {result.possible} samples",
+             f"outline: the true edge and thin lines; {on_line} of {result.total} samples land on a thin line"]
+    figure = figures.phase_figure(srgb_bytes(result.image), result.samples, factor, unit, lines, WHITTED_PHASES,
+                                  truth=truth)
+    share = line_px / truth[..., 0].size
+    measured = (f"Measured: {result.total} of {result.possible} possible samples ({counts} in phases I, II, III); "
+                f"{on_line} of them land on a thin line, which covers {share:.1%} of the picture (the outline "
+                "shows where the true lines run).")
+    return _write_figure(out, p.name, figure, measured=measured,
+                         record={"samples": result.total, "possible": result.possible, "on_thin_line": on_line,
+                                 "thin_line_share": round(share, 4)})
 
 
 MAKERS = {"comparison": _comparison, "same_spp": _same_spp,

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from ..samplers.registry import METHODS
 
 KINDS = ("comparison", "same_spp", "frames", "points", "mitchell", "adaptive", "whitted")
+PERIODOGRAM_DRAWS = 16  # independent draws averaged in a point-set figure's periodogram
 ADAPTIVE_SPP = 9  # the adaptive budget in samples per pixel, and uniform jitter's spp (3 x 3) at the same total
 
 
@@ -131,8 +132,9 @@ _PRESETS = [
            frames=WHEEL_LOOP, small_frames=tuple(range(10, 16)), strip=tuple(range(10, 18)), fps=24,
            live={"scene": "wagon_wheel", **_jitter(16)}),
     *(Preset(f"points_{n}", f"Point set: {m.label}, with its periodogram", "points",
-             f"{m.caption()} (Left: the points of one pixel, coloured by generation order; right: their "
-             "periodogram, log power, frequency 0 at the centre.)", method=n)
+             f"{m.caption()} (Left: the points of one pixel, one draw, coloured by generation order; right: the "
+             f"periodogram averaged over {PERIODOGRAM_DRAWS} independent draws, log power, frequency 0 at the "
+             "centre.)", method=n)
       for n, m in METHODS.items() if m.min_dim <= 2 <= m.max_dim),  # every method with 2-D points
     Preset("mitchell_incremental", "Mitchell's incremental demo: 10, 40, 160, 640, 2560 samples", "mitchell",
            "Mitchell's best candidate adds one point at a time, always far from the others: every prefix (10, 40, "
@@ -148,8 +150,10 @@ _PRESETS = [
     Preset("whitted", "Whitted's recursive refinement: phases I, II, III", "whitted",
            "Whitted's recursive subdivision: corners and centre first, then only the quadrants whose samples "
            "differ (phases I, II, III), so far fewer samples than the full grid. Its known failure is visible "
-           "here: a line thinner than the sample spacing that passes between the corners and the centre is never "
-           "hit, so no quadrant looks different and the line is missing, however deep the recursion may go.",
+           "here: a line thinner than the sample spacing that passes between the corners and the centre is not "
+           "hit, so no quadrant looks different and that stretch of line is missing, however deep the recursion "
+           "may go. The outline shows where the true edge and lines run; the image keeps a line only where a "
+           "sample landed on it.",
            "edge", live={"scene": "edge", **ONE_SPP[1]}),
 ]
 PRESETS: dict[str, Preset] = {p.name: p for p in _PRESETS}

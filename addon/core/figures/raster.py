@@ -368,13 +368,30 @@ def reveal_frames(points: np.ndarray, steps: list[int], size: int, caption: str,
     return frames
 
 
-def phase_figure(image8: np.ndarray, samples, factor: int, unit: int, text: str,
-                 colours: dict[int, tuple[int, int, int]]) -> Figure:
+def draw_outline(canvas: np.ndarray, regions: np.ndarray) -> np.ndarray:
+    """The boundaries of regions (H, W, C values on the canvas's grid: where a pixel differs from its right or
+    lower neighbour) drawn over an (H, W, 3) uint8 canvas, black over light pixels and white over dark ones."""
+    out = np.asarray(canvas, dtype=np.uint8)[..., :3].copy()
+    r = np.asarray(regions, dtype=np.float64).reshape(out.shape[0], out.shape[1], -1)
+    edge = np.zeros(out.shape[:2], bool)
+    edge[:, :-1] |= np.any(r[:, :-1] != r[:, 1:], axis=-1)
+    edge[:-1, :] |= np.any(r[:-1, :] != r[1:, :], axis=-1)
+    light = out.astype(np.float64) @ np.array([0.2126, 0.7152, 0.0722]) > 128
+    out[edge & light] = 0
+    out[edge & ~light] = 255
+    return out
+
+
+def phase_figure(image8: np.ndarray, samples, factor: int, unit: int, text: str | list[str],
+                 colours: dict[int, tuple[int, int, int]], truth: np.ndarray | None = None) -> Figure:
     """Whitted's refinement: the image magnified with each sample as a disc coloured by its phase (phase 1
-    largest), positions in 1/unit pixels; one text line under it."""
+    largest), positions in 1/unit pixels; truth (the scene's values on the magnified grid, where given) drawn as
+    the outline of the true geometry under the discs; text lines under it."""
     canvas = magnify(image8, factor)
+    if truth is not None:
+        canvas = draw_outline(canvas, truth)
     pts = np.asarray(samples, dtype=np.float64).reshape(-1, 3)
     for phase, colour in colours.items():
         pick = pts[:, 2] == phase
         canvas = draw_discs(canvas, pts[pick, :2] / unit * factor, max(1.0, 4.5 - phase), colour)
-    return compose([canvas, text])
+    return compose([canvas, *([text] if isinstance(text, str) else text)])
