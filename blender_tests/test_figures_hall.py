@@ -180,3 +180,196 @@ def test_figures_use_the_one_colour_blind_safe_palette():
     for c in (raster.ORDER_FIRST, raster.ORDER_LAST, raster.CURVE, *WHITTED_PHASES.values()):
         assert tuple(c) in PALETTE
     assert hex(0) == "#0072b2"
+
+
+# -- a handout you can present ---------------------------------------------------------------------------------
+
+CHROMIUM = "/usr/bin/chromium"
+FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
+         "--disable-background-networking", "--disable-component-update", "--disable-sync"]
+
+
+def _synthetic_handout(out):
+    """A handout of five figures (PNG, one with a GIF) written by the core's page writer: no Blender needed."""
+    import numpy as np
+    from PIL import Image
+
+    from addon.core.figures.handout import write_handout
+
+    rng = np.random.default_rng(3)
+    records = []
+    for i in range(5):
+        name = f"fig{i}"
+        Image.fromarray(rng.integers(0, 255, (90 + 10 * i, 160, 3), dtype=np.uint8)).save(out / f"{name}.png")
+        files = []
+        if i == 2:
+            frames = [Image.fromarray(np.full((40, 40, 3), v, np.uint8)) for v in (0, 120, 240)]
+            frames[0].save(out / f"{name}.gif", save_all=True, append_images=frames[1:], duration=100, loop=0)
+            files = [f"{name}.gif"]
+        records.append({"name": name, "title": f"Figure {i}", "caption": f"Caption {i}.", "figure": f"{name}.png",
+                        "files": files, "command": f"./scripts/lab classroom {name} --out DIR", "seconds": 1.0,
+                        "errors": {"a": 0.1}})
+    return write_handout(out, records, 5.0, True, "5.3"), [r["name"] for r in records]
+
+
+class _Browser:
+    """Headless Chromium driven over the DevTools protocol (tornado's websocket client): real key events."""
+
+    def __init__(self, url, tmp_path):
+        import time
+        import urllib.request
+
+        self.profile = tmp_path / "profile"
+        self.proc = subprocess.Popen([CHROMIUM, *FLAGS, "--remote-debugging-port=0", "--window-size=1920,1080",
+                                      f"--user-data-dir={self.profile}", url],
+                                     stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        port_file = self.profile / "DevToolsActivePort"
+        for _ in range(300):
+            if port_file.is_file() and port_file.read_text().strip():
+                break
+            time.sleep(0.1)
+        port = int(port_file.read_text().split()[0])
+        for _ in range(100):
+            pages = [t for t in json.loads(urllib.request.urlopen(f"http://127.0.0.1:{port}/json/list").read())
+                     if t["type"] == "page"]
+            if pages:
+                break
+            time.sleep(0.1)
+        self.ws_url = pages[0]["webSocketDebuggerUrl"]
+        import asyncio
+
+        self.loop = asyncio.new_event_loop()
+        asyncio.set_event_loop(self.loop)  # tornado's futures look for the current loop
+        from tornado.websocket import websocket_connect
+
+        async def connect():
+            return await websocket_connect(self.ws_url, max_message_size=1 << 26)
+
+        self.conn = self.loop.run_until_complete(connect())
+        self.n = 0
+        for _ in range(200):
+            if self.eval("document.readyState === 'complete' && !!document.body.dataset.media"):
+                break
+            time.sleep(0.05)
+
+    def call(self, method, **params):
+        self.n += 1
+        n = self.n
+
+        async def go():
+            await self.conn.write_message(json.dumps({"id": n, "method": method, "params": params}))
+            while True:
+                msg = json.loads(await self.conn.read_message())
+                if msg.get("id") == n:
+                    return msg
+
+        msg = self.loop.run_until_complete(go())
+        assert "error" not in msg, msg
+        return msg["result"]
+
+    def eval(self, expression):
+        return self.call("Runtime.evaluate", expression=expression, returnByValue=True)["result"].get("value")
+
+    def key(self, key, code=None, vk=0):
+        for kind in ("keyDown", "keyUp"):
+            self.call("Input.dispatchKeyEvent", type=kind, key=key, code=code or key, windowsVirtualKeyCode=vk)
+
+    def close(self):
+        import asyncio
+
+        self.conn.close()
+        self.loop.close()
+        asyncio.set_event_loop(None)
+        self.proc.terminate()
+        self.proc.wait(timeout=30)
+
+
+SHOWN = """(() => {
+  const s = [...document.querySelectorAll('section')].filter(e => getComputedStyle(e).display !== 'none');
+  const r = s.length ? s[0].getBoundingClientRect() : null; const img = s.length ? s[0].querySelector('img') : null;
+  const i = img ? img.getBoundingClientRect() : null;
+  return {ids: s.map(e => e.id), mode: document.body.dataset.mode, slide: document.body.dataset.slide,
+          top: r && r.top, bottom: r && r.bottom, vh: innerHeight, vw: innerWidth,
+          img: i && [i.left, i.top, i.right, i.bottom]}; })()"""
+
+
+def _browser_or_skip():
+    import os
+    from pathlib import Path
+
+    if not Path(CHROMIUM).exists():
+        if os.environ.get("CI", "").lower() in ("1", "true", "yes"):
+            pytest.fail("/usr/bin/chromium is missing in CI: run scripts/ensure_chromium first")
+        pytest.skip("/usr/bin/chromium is missing: scripts/ensure_chromium (as root) installs Debian's package")
+
+
+def test_handout_contents_link_every_figure(tmp_path):
+    from html.parser import HTMLParser
+
+    page, names = _synthetic_handout(tmp_path)
+
+    class Nav(HTMLParser):
+        def __init__(self):
+            super().__init__()
+            self.depth, self.links, self.sections = 0, [], []
+
+        def handle_starttag(self, tag, attrs):
+            a = dict(attrs)
+            self.depth += tag == "nav"
+            if tag == "a" and self.depth:
+                self.links.append(a["href"])
+            if tag == "section":
+                self.sections.append(a["id"])
+
+        def handle_endtag(self, tag):
+            self.depth -= tag == "nav"
+
+    nav = Nav()
+    nav.feed(page.read_text())
+    assert nav.sections == names
+    assert [h for h in nav.links if h != "#slides"] == [f"#{n}" for n in names]
+
+
+def test_handout_slide_mode_one_figure_per_screen_with_arrow_keys(tmp_path):
+    """In headless Chromium (real key events over the DevTools protocol): S enters slide mode, one figure on the
+    screen, fitted inside the 1920 x 1080 window; the arrow keys, End and Home move; Escape leaves; #slide-N opens
+    the page in slide mode at figure N."""
+    _browser_or_skip()
+    page, names = _synthetic_handout(tmp_path)
+    browser = _Browser(page.as_uri(), tmp_path)
+    try:
+        shown = browser.eval(SHOWN)
+        assert shown["mode"] == "page" and shown["ids"] == names
+        assert browser.eval("document.body.dataset.media") == "ok 6"  # 5 figures and a GIF decoded
+        browser.key("s", "KeyS", 83)
+        shown = browser.eval(SHOWN)
+        assert (shown["mode"], shown["slide"], shown["ids"]) == ("slides", "1", ["fig0"])
+        assert shown["top"] >= 0 and shown["bottom"] <= shown["vh"] + 1  # one figure per screen, no scrolling
+        left, top, right, bottom = shown["img"]
+        assert left >= 0 and top >= 0 and right <= shown["vw"] + 1 and bottom <= shown["vh"] + 1
+        assert right - left >= 0.5 * shown["vw"] or bottom - top >= 0.5 * shown["vh"]  # fitted large
+        browser.key("ArrowRight", vk=39)
+        browser.key("ArrowRight", vk=39)
+        assert browser.eval(SHOWN)["ids"] == ["fig2"]
+        browser.key("ArrowLeft", vk=37)
+        assert browser.eval(SHOWN)["slide"] == "2"
+        browser.key("End", vk=35)
+        assert browser.eval(SHOWN)["ids"] == ["fig4"]
+        browser.key("ArrowRight", vk=39)  # the last stays the last
+        assert browser.eval(SHOWN)["ids"] == ["fig4"]
+        browser.key("Home", vk=36)
+        assert browser.eval(SHOWN)["ids"] == ["fig0"]
+        browser.key("Escape", vk=27)
+        shown = browser.eval(SHOWN)
+        assert shown["mode"] == "page" and shown["ids"] == names
+        browser.call("Page.navigate", url=page.as_uri() + "#slide-4")
+        browser.call("Page.reload")
+        import time
+
+        for _ in range(100):
+            if browser.eval("document.readyState === 'complete' && document.body.dataset.mode === 'slides'"):
+                break
+            time.sleep(0.05)
+        assert browser.eval(SHOWN)["ids"] == ["fig3"]
+    finally:
+        browser.close()

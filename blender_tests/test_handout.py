@@ -105,8 +105,11 @@ def test_every_image_and_video_of_the_handout_decodes(handout):
             clip = bpy.data.movieclips.load(str(path))
             assert clip.frame_duration > 1 and clip.size[0] > 0, src
             bpy.data.movieclips.remove(clip)
-    for href in page.links:
-        assert (handout / href).is_file(), href
+    for href in page.links:  # files; the contents' links go to the figures' sections (#name)
+        if href.startswith("#"):
+            assert href == "#slides" or href[1:] in {s["id"] for s in page.sections}, href
+        else:
+            assert (handout / href).is_file(), href
 
 
 def _chromium(*args, timeout=120):

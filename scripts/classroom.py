@@ -14,7 +14,6 @@ and re-render. One progress bar with ETA (tqdm) on a terminal, a step per frame 
 
 from __future__ import annotations
 
-import html
 import json
 import time
 from pathlib import Path
@@ -91,72 +90,12 @@ def run_all(out: Path, small: bool, live: bool = True) -> list[dict]:
 
 
 def write_handout(out: Path, records: list[dict], seconds: float, small: bool) -> Path:
-    """DIR/index.html: every figure and video with its caption, command, time and error."""
+    """DIR/index.html (addon.core.figures.handout): every figure with its caption, the contents, slide mode."""
     import bpy
 
-    parts = []
-    for r in records:
-        media = [f'<img src="{html.escape(r["figure"])}" alt="{html.escape(r["title"])}">']
-        for f in r["files"]:
-            if f.endswith(".mp4"):
-                media.append(f'<video src="{html.escape(f)}" controls loop muted autoplay playsinline></video>')
-            elif f.endswith(".gif"):
-                media.append(f'<img src="{html.escape(f)}" alt="{html.escape(r["title"])} (GIF)" class="gif">')
-        errors = ", ".join(f"{html.escape(k)}: RMSE {v:.4f}" for k, v in r["errors"].items()) or "—"
-        links = [f'<a href="{html.escape(f)}">{html.escape(f)}</a>' for f in r["files"] if not f.endswith(".gif")]
-        if r.get("live"):
-            links.append(f'<a href="{html.escape(r["live"])}">{html.escape(r["live"])}</a> (live scene)')
-        parts.append(f"""<section id="{html.escape(r["name"])}">
-<h2>{html.escape(r["title"])}</h2>
-<div class="media">{"".join(media)}</div>
-<p class="caption">{html.escape(r["caption"])}</p>
-<dl><dt>command</dt><dd><code>{html.escape(r["command"])}</code></dd>
-<dt>time</dt><dd>{r["seconds"]:.1f} s</dd><dt>error</dt><dd>{errors}</dd>
-<dt>files</dt><dd>{" · ".join(links) or "—"}</dd></dl>
-</section>""")
-    video_note = ("MP4 from Blender's own FFmpeg output" if any(r.get("video") for r in records)
-                  else "no MP4: this Blender build has no FFmpeg; GIFs only")
-    page = f"""<!doctype html>
-<html lang="en"><head><meta charset="utf-8"><title>Sampling Lab handout</title>
-<style>
-body {{ font-family: sans-serif; max-width: 1100px; margin: 2em auto; color: #222; }}
-section {{ border-top: 1px solid #ccc; padding: 1em 0; }}
-.media img, .media video {{ max-width: 100%; image-rendering: pixelated; margin: 0 1em 0.5em 0; vertical-align: top; }}
-.media .gif {{ max-width: 45%; }}
-.caption {{ font-size: 1.1em; }}
-dl {{ display: grid; grid-template-columns: 6em 1fr; font-size: 0.9em; }}
-dt {{ color: #666; }}
-</style></head><body>
-<h1>Sampling Lab: the lecture's figures</h1>
-<p>Anti-aliasing and sampling methods, rendered through Cycles with our own sample positions.
-Errors are RMSE (linear) against the analytic twin's reference. {len(records)} figures in {seconds:.0f} s
-on Blender {html.escape(bpy.app.version_string)}{" (small test sizes)" if small else ""}; {video_note}.</p>
-{"".join(parts)}
-<script>
-// The page checks its own media once loaded: every image decoded, every video's metadata read.
-// body[data-media] says "ok N" or "broken: names" (a headless browser test reads it from the DOM).
-window.addEventListener("load", () => {{
-  const broken = [...document.images].filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src);
-  const videos = [...document.querySelectorAll("video")].map(v => new Promise(done => {{
-    if (v.readyState >= 1) return done(v.error ? v.src : null);
-    v.addEventListener("loadedmetadata", () => done(null), {{once: true}});
-    v.addEventListener("error", () => done(v.src), {{once: true}});
-    setTimeout(() => done(v.readyState >= 1 ? null : v.src), 8000);
-  }}));
-  Promise.all(videos).then(bad => {{
-    const all = broken.concat(bad.filter(Boolean));
-    const n = document.images.length + videos.length;
-    document.body.dataset.media = all.length ? "broken: " + all.join(" ") : "ok " + n;
-    if (all.length) document.body.insertAdjacentHTML("afterbegin",
-                                                     "<p style='color:red'>broken: " + all.join(", ") + "</p>");
-  }});
-}});
-</script>
-</body></html>
-"""
-    path = out / "index.html"
-    path.write_text(page)
-    return path
+    from addon.core.figures.handout import write_handout as write
+
+    return write(out, records, seconds, small, bpy.app.version_string)
 
 
 def main(args) -> int:
