@@ -373,3 +373,139 @@ def test_handout_slide_mode_one_figure_per_screen_with_arrow_keys(tmp_path):
         assert browser.eval(SHOWN)["ids"] == ["fig3"]
     finally:
         browser.close()
+
+
+# -- periodograms averaged over independent draws, one colour scale, videos that loop --------------------------
+
+def test_averaged_periodogram_has_a_quarter_of_one_draws_noise():
+    """Uniform random points have a flat expected periodogram (1 away from the origin) and one draw's value at
+    each frequency is about exponential (standard deviation 1); the mean of 16 independent draws has about 1/4
+    of that, so jitter's dark centre stands well below it."""
+    import numpy as np
+
+    from addon.core.figures.raster import mean_periodogram
+    from addon.core.samplers.registry import generate_many
+
+    k = 16
+    radius = np.hypot(*np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1)))
+    ring = (radius > k / 2) & (radius <= k)
+    one = mean_periodogram(generate_many("random", 256, 1, seed=5), k)[ring]
+    mean = mean_periodogram(generate_many("random", 256, 16, seed=5), k)[ring]
+    assert 0.7 < one.std() < 1.3 and 0.15 < mean.std() < 0.35
+    assert abs(mean.mean() - 1) < 0.1
+    jitter = mean_periodogram(generate_many("jitter", 256, 16, seed=5), k)
+    low = (radius > 0) & (radius <= 2)
+    assert jitter[low].mean() < 0.3 * mean.mean()
+
+
+@pytest.fixture(scope="module")
+def small_presets(tmp_path_factory):
+    """A few presets at --small, in this process (real Cycles): their JSON records by name."""
+    from addon.blender.classroom import run_preset
+
+    out = tmp_path_factory.mktemp("presets")
+    names = ["points_jitter", "points_halton", "same_spp", "moire", "zone_plate", "whitted", "mitchell_incremental"]
+    for name in names:
+        run_preset(name, out, small=True)
+    return out, {n: json.loads((out / f"{n}.json").read_text()) for n in names}
+
+
+def test_point_set_figures_average_16_draws_and_say_so(small_presets):
+    out, records = small_presets
+    for name in ("points_jitter", "points_halton"):
+        r = records[name]
+        assert r["periodogram_draws"] >= 16
+        texts = [lab["text"] for lab in r["text"]["figure"]["labels"]]
+        assert any(str(r["periodogram_draws"]) in t and "draws" in t for t in texts), texts
+        assert f"{r['low_frequency_power']:.2f}" in r["caption"]
+    assert records["points_halton"]["periodogram_draws_identical"] is True  # deterministic: said, not hidden
+    assert records["points_jitter"]["periodogram_draws_identical"] is False
+    assert records["points_jitter"]["low_frequency_power"] < 0.5  # the dark centre the caption names
+
+
+def test_same_sample_count_figure(small_presets):
+    """Regular, jitter, random and Poisson disk at one spp on the zone plate and the moire grid, RMSE and alias
+    energy under each panel (the figure's labels) and in the caption."""
+    from addon.core.figures.classroom import PRESETS
+
+    out, records = small_presets
+    r, p = records["same_spp"], PRESETS["same_spp"]
+    assert "same sample count" in r["title"].lower()
+    assert {v["spp"] for _, v in p.variants} == {p.variants[0][1]["spp"]}
+    assert {v["method"] for _, v in p.variants} == {"regular", "jitter", "random", "poisson"}
+    assert set(r["measured"]) == {"zone_plate", "moire"}
+    texts = [lab["text"] for lab in r["text"]["figure"]["labels"]]
+    for scene, by_method in r["measured"].items():
+        assert set(by_method) == {label for label, _ in p.variants}
+        for m in by_method.values():
+            assert f"RMSE {m['rmse']:.4f}" in texts and f"alias energy {m['alias_energy']:.4f}" in texts
+            assert f"{m['rmse']:.3f}" in r["caption"] and f"{m['alias_energy']:.4f}" in r["caption"]
+        best = min(by_method, key=lambda k: by_method[k]["rmse"])
+        assert f"Lowest RMSE: {best}" in r["caption"]
+
+
+def test_captions_cite_their_panels_numbers(small_presets):
+    """Each caption holds the numbers measured on its panels; moire and zone plate say what is left past
+    Nyquist, that the reference keeps it too, and why (the box filter)."""
+    out, records = small_presets
+    for name in ("moire", "zone_plate"):
+        r = records[name]
+        for label, value in r["errors"].items():
+            assert f"{label} {value:.3f}" in r["caption"]
+        for label, value in r["alias_energy"].items():
+            assert f"{label} {value:.4f}" in r["caption"]
+        assert f"reference {r['pattern_left']['reference']:.4f}" in r["caption"]
+        assert "box filter" in r["caption"] and "reference" in r["caption"]
+        assert "removes the bands" not in r["caption"]  # the old claim the picture did not show
+        assert r["pattern_left"]["reference"] > 0  # the box-filtered reference does keep some
+    w = records["whitted"]
+    assert f"{w['on_thin_line']} of them land on a thin line" in w["caption"]
+    assert f"{w['samples']} of {w['possible']}" in w["caption"]
+
+
+def test_whitted_overlays_the_true_geometry(small_presets):
+    """The figure draws the outline of the true edge and lines (the twin's regions) over the image: where the
+    magnified twin changes colour, the figure is black or white (unless a sample disc covers it)."""
+    import numpy as np
+    from PIL import Image
+
+    from addon.core.figures.raster import draw_outline
+
+    out, records = small_presets
+    pixels = np.asarray(Image.open(out / "whitted.png").convert("RGB"))
+    assert "outline: the true edge and thin lines" in {lab["text"].split(";")[0]
+                                                       for lab in records["whitted"]["text"]["figure"]["labels"]}
+    regions = np.zeros((20, 30, 3))
+    regions[:, 15:] = 1.0
+    canvas = np.full((20, 30, 3), 200, np.uint8)
+    drawn = draw_outline(canvas, regions)
+    assert (drawn[:, 14] == 0).all() and (drawn[:, 15] == 200).all() and (drawn[:, :14] == 200).all()
+    assert pixels.std() > 10
+
+
+def test_mitchell_video_keeps_one_colour_scale_and_every_video_loops(small_presets):
+    """Every frame of the reveal colours sample i alike (one scale, first to the last sample of the video); the
+    MP4 holds at least 3 loops of loop_frames, the GIF loops forever (loop 0)."""
+    import numpy as np
+    from PIL import Image
+
+    from addon.core.figures import raster
+    from addon.core.samplers.registry import generate
+
+    pts = generate("best_candidate", 160, seed=2)
+    frames = raster.reveal_frames(pts, [10, 40, 160], 200, "{n}", hold={})
+    first = [f.pixels[6:206, 6:206] for f in frames]  # the panel, inside compose's 6-px gap
+    x, y = 1 + pts[0, 0] * 198, 1 + (1 - pts[0, 1]) * 198
+    colours = {tuple(int(c) for c in f[int(y), int(x)]) for f in first}
+    assert len(colours) == 1 and colours == {tuple(int(c) for c in raster.ORDER_FIRST)}
+    last = raster.points_image(pts, 200, radius=raster.marker_radius(160, 200), order_total=160)
+    assert np.array_equal(last, first[-1])
+
+    out, records = small_presets
+    r = records["mitchell_incremental"]
+    from test_classroom import _mp4_frames
+
+    n, _ = _mp4_frames(out / "mitchell_incremental.mp4")
+    assert r["loop_frames"] > 1 and n >= 3 * r["loop_frames"] and r["mp4_loops"] >= 3
+    with Image.open(out / "mitchell_incremental.gif") as gif:
+        assert gif.info.get("loop") == 0
