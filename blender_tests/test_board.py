@@ -326,12 +326,12 @@ def test_label_lines_without_blender():
 
     spec, errors = {"spp": 16, "scene": "edge"}, {"rmse": 0.01234, "delta_e_mean": 0.5}
     assert result_lines("Halton", spec, errors, {"total": 0.25}, "grid", None) == [
-        "Halton  16 spp", "RMSE 0.0123  dE 0.50  0.25 s"]
+        "Halton  16 spp", "RMSE 0.0123 dE 0.50 0.25 s"]
     assert result_lines("Halton", spec, errors, {"total": 0.25}, "scenes", (0.0, 0.4567))[::2] == [
         "edge: Halton  16 spp", "error scale 0 .. 0.457"]
     timing = {"generation": 0.011, "render": 0.2, "accumulate": 0.039, "total": 0.25, "repeats": 3}
     assert result_lines("Halton", spec, errors, timing, "grid", (0.0, 0.4567))[1:] == [
-        "RMSE 0.0123  dE 0.50  0.25 s = 0.01+0.20+0.04", "error scale 0 .. 0.457"]
+        "RMSE 0.0123 dE 0.50 0.25 s = 0.01+0.20+0.04", "error scale 0 .. 0.457"]
     assert reference_lines({"kind": "cycles_native_box", "spp": 4096}, None) == ["Reference", "Cycles BOX 4096 spp"]
     assert reference_lines({"kind": "exact_box_integral"}, "edge") == ["edge: reference", "exact box integral"]
 

@@ -150,7 +150,7 @@ def _check_board_labels(items):
             texts = set(parts.values())
             assert "scale" in plan.parts(it.key)
             if plan.part_labels:  # (a compact key, on a board of many small tiles, holds what fits after its scale)
-                assert {"order: first", "last sample", "dE = mean CIEDE2000 difference"} <= texts
+                assert {"order: first", "last sample", "dE = mean CIEDE2000"} <= texts
                 assert "legend" in plan.parts(it.key)
     return plan
 

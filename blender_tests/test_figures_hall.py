@@ -28,14 +28,15 @@ def _scenes_items(scenes, methods, w=96, h=64):
     return bl.arrange(layout, res, refs), title
 
 
-def _grid_items(methods, spps, w=96, h=64):
+def _grid_items(methods, spps, w=96, h=64, delta_e=1.18):
     from addon.core.figures import board_layout as bl
 
     layout = {"arrangement": "grid", "columns": methods, "rows": spps,
               "results": [f"{m}_{s}" for s in spps for m in methods]}
     res = {k: bl.Item(k, "result", w, h, bl.result_lines(k.rsplit("_", 1)[0].title(),
                                                          {"scene": "x", "spp": k.rsplit("_", 1)[1]},
-                                                         {"rmse": 0.046, "delta_e_mean": 1.18}, LINE2, "grid", None))
+                                                         {"rmse": 0.046, "delta_e_mean": delta_e}, LINE2, "grid",
+                                                         None))
            for k in layout["results"]}
     ref = bl.Item("reference", "reference", w, h, bl.reference_lines({"kind": "cycles_native_box", "spp": 4096}, None))
     title = f"checkerboard  {w}x{h}: error = mean |image - reference| (Cycles BOX 4096 spp), linear"
@@ -54,7 +55,7 @@ def _check_fills_the_frame(plan, items):
     for it in items:
         if it.kind == "reference":
             texts = [lab.text for lab in plan.labels if lab.key == it.key and lab.part.startswith("key")]
-            assert {"order: first", "last sample", "dE = mean CIEDE2000 difference"} <= set(texts)
+            assert {"order: first", "last sample", "dE = mean CIEDE2000"} <= set(texts)
             assert any(t.startswith("inset: worst") for t in texts) and any(t.startswith("spectrum") for t in texts)
             assert {"scale", "legend"} <= set(plan.parts(it.key))
     assert bl.text_overflow(plan) == []
@@ -65,6 +66,7 @@ SHAPES = {
     "readme scenes x methods": lambda: _scenes_items(["edge", "zone_plate", "moire"], ["jitter", "halton"]),
     "four scenes x methods": lambda: _scenes_items(["edge", "zone_plate", "moire", "fence"], ["jitter", "halton"]),
     "methods x spp, 3 rows": lambda: _grid_items(["jitter", "halton", "sobol"], [1, 16, 256]),
+    "methods x spp, 3 rows, dE >= 10": lambda: _grid_items(["jitter", "halton", "sobol"], [1, 16, 256], delta_e=10.64),
     "methods x spp, 3 rows, 48x32": lambda: _grid_items(["jitter", "halton", "sobol"], [1, 16, 256], 48, 32),
     "methods x spp, 4 rows": lambda: _grid_items(["jitter", "halton"], [1, 4, 16, 64]),
     "methods x spp, 2 rows": lambda: _grid_items(["regular", "jitter", "halton"], [1, 16]),
@@ -110,7 +112,7 @@ def test_the_readmes_three_scene_board_fills_the_frame(tmp_path):
     assert [t["part"] for t in drawn["texts"] if t["part"].startswith("title")] == ["title"]
     for scene in ("edge", "zone_plate", "moire"):
         keys = [t["text"] for t in drawn["texts"] if t["name"].startswith(f"{scene}/reference key")]
-        assert len(keys) >= 7 and "dE = mean CIEDE2000 difference" in keys
+        assert len(keys) >= 7 and "dE = mean CIEDE2000" in keys
     from addon.core.figures.board_layout import text_width
 
     for t in drawn["texts"]:  # the glyphs Blender drew are no wider than the plan allowed them

@@ -81,7 +81,7 @@ SIDE_LABELS = {"points": "pattern", "periodogram": "periodogram", "spectrum": "e
 SIDE_LABELS_BESIDE = {**SIDE_LABELS, "spectrum": "spectrum"}  # the 2 x 2 grid's narrower cells
 AXIS_LABELS = ("0", "Nyquist")  # the error spectrum's x axis: frequency from 0 to Nyquist (0.5 cycles/px)
 KEY_ROWS = 7  # the key's rows (with labelled parts; a compact tile's key has COMPACT_KEY too): always all shown
-COMPACT_KEY = [("text", "right, top down: inset,", ""), ("text", "pattern, periodogram, spectrum", "")]
+COMPACT_KEY = [("text", "right: inset, pattern,", ""), ("text", "periodogram, spectrum", "")]
 COMPACT_KEY_BESIDE = [("text", "right: inset, pattern /", ""), ("text", "periodogram, spectrum", "")]
 
 
@@ -483,8 +483,8 @@ def _key_rows(key: dict, g: _Geometry) -> list[tuple[str, str, str]]:
     rows = [("text", key.get("scale", "error"), ""),
             ("scale", key.get("lo", "0"), key.get("hi", "max")),
             ("legend", key.get("first", "order: first"), key.get("last", "last sample")),
-            ("text", key.get("dE", "dE = mean CIEDE2000 difference"), ""),
-            ("text", key.get("seconds", "s = generate+render+accumulate"), "")]
+            ("text", key.get("dE", "dE = mean CIEDE2000"), ""),
+            ("text", key.get("seconds", "s = points+render+accumulate"), "")]
     if not g.labelled:
         rows += COMPACT_KEY_BESIDE if g.side_grid else COMPACT_KEY
     rows += [("text", key.get("inset", f"inset: worst {g.window}x{g.window} px, x{g.factor}"), ""),
@@ -597,7 +597,7 @@ def result_lines(label: str, spec: dict, errors: dict, t: dict, arrangement: str
     line1 = f"{label}  {spec['spp']} spp"
     if arrangement == "scenes":
         line1 = f"{spec['scene']}: {line1}"
-    line2 = f"RMSE {errors['rmse']:.4f}  dE {errors['delta_e_mean']:.2f}  {seconds:.2f} s"
+    line2 = f"RMSE {errors['rmse']:.4f} dE {errors['delta_e_mean']:.2f} {seconds:.2f} s"  # one space: fits 4 columns
     if "repeats" in t:  # the split (the key's "s = generation+render+accumulate"); older results have none
         line2 += f" = {t['generation']:.2f}+{t['render']:.2f}+{t['accumulate']:.2f}"
     if per_tile is not None:
