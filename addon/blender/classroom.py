@@ -22,14 +22,15 @@ from pathlib import Path
 import numpy as np
 
 from ..core.figures import raster as figures
-from ..core.figures.classroom import ADAPTIVE_SPP, Preset, preset
+from ..core.figures.classroom import ADAPTIVE_SPP, PERIODOGRAM_DRAWS, Preset, preset
+from ..core.figures.palette import OKABE_ITO
 from ..core.measures.metrics import rmse
 from ..core.render.exr_io import srgb_bytes, write_png
 from ..core.render.render_job import RenderSpec, finish, run_render
-from ..core.samplers.registry import METHODS, generate, nearest_n
+from ..core.samplers.registry import METHODS, generate_many, nearest_n
 from ..core.scenes.scene_spec import load_scene
 from .classroom_live import mitchell_points, reveal_scene
-from .video import ffmpeg_available, write_videos
+from .video import MP4_LOOPS, ffmpeg_available, write_videos
 
 
 @dataclass
@@ -40,6 +41,8 @@ class Outcome:
     files: list[Path] = field(default_factory=list)
     errors: dict[str, float] = field(default_factory=dict)
     text: dict[str, dict] = field(default_factory=dict)  # where the labels went: figures.Figure.text_json()
+    record: dict = field(default_factory=dict)  # more fields for <name>.json (periodogram_draws, loop_frames, ...)
+    measured: str = ""  # what the figure's panels measured, in words: appended to the caption
 
 
 def _write_figure(out: Path, name: str, figure: figures.Figure, **more) -> Outcome:
@@ -92,8 +95,13 @@ def _render(ev, spec, settings: dict) -> np.ndarray:
     return finish(run_render(run, ev)).image
 
 
+def _measured_sentence(values: dict[str, float], what: str, digits: int = 3) -> str:
+    return f"{what}: " + ", ".join(f"{k} {v:.{digits}f}" for k, v in values.items())
+
+
 def _comparison(p: Preset, out: Path, small: bool, tick) -> Outcome:
-    """The preset's variants of one scene side by side, each with its RMSE against the twin's reference."""
+    """The reference (what the box filter gives: the exact box integral where the twin has one), then the preset's
+    variants of one scene, each with its RMSE and alias energy against that reference; the caption gets them."""
     spec = _scene_spec(p.scene, small)
     images = []
     with _cycles(spec) as ev:
@@ -103,8 +111,92 @@ def _comparison(p: Preset, out: Path, small: bool, tick) -> Outcome:
     reference = _reference(spec, spec.frame, 1)
     labels = [label for label, _ in p.variants]
     errors = {label: rmse(image, reference) for label, image in zip(labels, images)}
-    figure = figures.labelled_tiles([srgb_bytes(image) for image in images], labels, 2 if small else 4)
-    return _write_figure(out, p.name, figure, errors=errors)
+    alias = {label: alias_energy(image, reference, spec) for label, image in zip(labels, images)}
+    tiles = [srgb_bytes(reference)] + [srgb_bytes(image) for image in images]
+    lines = [["reference", "(box filter)"]] + [[label, f"RMSE {errors[label]:.4f}", f"alias energy {alias[label]:.4f}"]
+                                               for label in labels]
+    measured = (f"Measured against the reference: {_measured_sentence(errors, 'RMSE')}; "
+                f"{_measured_sentence(alias, 'alias energy', 4)}.")
+    record: dict = {"alias_energy": {k: round(v, 5) for k, v in alias.items()}}
+    left_ref = residual_alias(reference, spec)
+    if left_ref is not None:  # what is left past Nyquist, the reference's own included
+        left = {label: residual_alias(image, spec) or 0.0 for label, image in zip(labels, images)}
+        lines[0].append(f"pattern left {left_ref:.4f}")
+        for line, label in zip(lines[1:], labels):
+            line.append(f"pattern left {left[label]:.4f}")
+        last = labels[-1]
+        measured += (f" Pattern left past Nyquist (the low-passed difference from the flat grey an ideal filter "
+                     f"gives): reference {left_ref:.4f}, " + ", ".join(f"{k} {v:.4f}" for k, v in left.items())
+                     + f": {last} keeps {left[last] / max(left_ref, 1e-9):.1f} times what the box-filtered "
+                     "reference itself keeps, the residual aliasing the box filter passes.")
+        record["pattern_left"] = {"reference": round(left_ref, 5), **{k: round(v, 5) for k, v in left.items()}}
+    figure = figures.labelled_tiles(tiles, lines, 2 if small else 4)
+    return _write_figure(out, p.name, figure, errors=errors, measured=measured, record=record)
+
+
+def alias_energy(image: np.ndarray, reference: np.ndarray, spec) -> float:
+    """The study's alias energy (core.study.sweep.alias_energy: RMS of the Gaussian-low-passed error, sigma 2 px,
+    where the zone plate's rings pass Nyquist); on another scene the same RMS over the whole frame (the moire
+    grid is past Nyquist everywhere). Low-passed, so it counts false rings and bands, and coarse noise."""
+    from scipy.ndimage import gaussian_filter
+
+    from ..core.study.sweep import alias_energy as zone_plate_alias
+
+    measured = zone_plate_alias(image, reference, spec)
+    if measured is not None:
+        return measured
+    low = gaussian_filter((np.asarray(image) - reference).mean(axis=2), sigma=2.0)
+    return float(np.sqrt(np.mean(low ** 2)))
+
+
+RESIDUAL_SCENES = {"zone_plate", "moire"}  # scenes whose ideal low-passed image is flat where they pass Nyquist
+
+
+def residual_alias(image: np.ndarray, spec) -> float | None:
+    """What is left of the pattern past Nyquist: alias_energy of the image against the flat grey an ideal low-pass
+    filter gives there (zone plate: 0.5, the mean of its rings; moire: the image's mean, the grid's coverage mix).
+    The box-filtered reference has some too: a one-pixel box is a poor low-pass and passes part of what lies past
+    Nyquist, so no number of samples removes it. None on other scenes (their low frequencies are real)."""
+    if spec.kind not in RESIDUAL_SCENES:
+        return None
+    image = np.asarray(image, dtype=np.float64)[..., :3]
+    flat = np.full_like(image, 0.5 if spec.kind == "zone_plate" else float(image.mean()))
+    return alias_energy(image, flat, spec)
+
+
+def _same_spp(p: Preset, out: Path, small: bool, tick) -> Outcome:
+    """The same sample count, several methods, one row per scene: the reference, then each method, with its RMSE
+    and alias energy under it; the caption gets the measured numbers and what they rank."""
+    rows: list = []
+    errors, measured, sentences = {}, {}, []
+    factor = 2 if small else 3
+    for scene in p.scenes:
+        spec = _scene_spec(scene, small)
+        with _cycles(spec) as ev:
+            images = []
+            for _, variant in p.variants:
+                images.append(_render(ev, spec, variant))
+                yield  # one step done (preset_steps counts it)
+        reference = _reference(spec, spec.frame, 1)
+        labels = [label for label, _ in p.variants]
+        r = {label: rmse(image, reference) for label, image in zip(labels, images)}
+        a = {label: alias_energy(image, reference, spec) for label, image in zip(labels, images)}
+        title = load_scene(scene).title
+        errors.update({f"{scene}: {k}": v for k, v in r.items()})
+        measured[scene] = {k: {"rmse": round(r[k], 5), "alias_energy": round(a[k], 5)} for k in labels}
+        rows.append(f"{title}: {p.variants[0][1]['spp']} samples per pixel each")
+        rows.append([figures.magnify(srgb_bytes(reference), factor),
+                     *(figures.magnify(srgb_bytes(im), factor) for im in images)])
+        rows.append(["reference", *labels])
+        rows.append(["(box filter)", *(f"RMSE {r[k]:.4f}" for k in labels)])
+        rows.append([None, *(f"alias energy {a[k]:.4f}" for k in labels)])
+        best_r, best_a = min(labels, key=r.get), min(labels, key=a.get)
+        sentences.append(f"{title}: RMSE " + ", ".join(f"{k} {r[k]:.3f}" for k in labels)
+                         + "; alias energy " + ", ".join(f"{a[k]:.4f}" for k in labels)
+                         + f". Lowest RMSE: {best_r}; lowest alias energy: {best_a}.")
+    figure = figures.compose(rows)
+    return _write_figure(out, p.name, figure, errors=errors, record={"measured": measured},
+                         measured=" ".join(sentences))
 
 
 def frame_renders(p: Preset, small: bool, labels=None, with_reference: bool = False, resolution=None):
@@ -136,20 +228,40 @@ def _frames(p: Preset, out: Path, small: bool, tick) -> Outcome:
     if p.there_and_back:
         video += video[-2:0:-1]
     files = write_videos([v.pixels for v in video], out, p.name, p.fps)
+    loop = {"loop_frames": len(video), "mp4_loops": MP4_LOOPS if ffmpeg_available() else 0}
     shown = [f for f in p.strip if f in use] or use[: min(5, len(use))]
     figure = figures.frame_strip([str(f) for f in shown],
                                  [(label, [row[use.index(f)] for f in shown]) for label, row in tiles.items()],
                                  2 if small else 3)
+    mean = {label: float(np.mean(e)) for label, e in errors.items()}
+    measured = (f"Measured over {len(use)} frames against the motion-blurred truth (16 time samples of the twin): "
+                f"mean {_measured_sentence(mean, 'RMSE')}.")
     return _write_figure(out, p.name, figure, files=files, text={"video": video[0].text_json()},
-                         errors={label: float(np.mean(e)) for label, e in errors.items()})
+                         errors=mean, record=loop, measured=measured)
 
 
 def _point_set(p: Preset, out: Path, small: bool, tick) -> Outcome:
+    """One draw of the method's points beside the periodogram averaged over PERIODOGRAM_DRAWS independent draws
+    (seeds from the same root; a deterministic method's draws are one set, its periodogram exact)."""
     n = nearest_n(p.method, 64 if small else 256)  # the allowed count nearest (a Fibonacci number, p^2)
-    pts = generate(p.method, n, seed=1)  # the registry's default parameters
-    figure = figures.point_set_figure(pts, f"{METHODS[p.method].label}: {n} points", 160 if small else 320,
-                                      16 if small else 32)
-    return _write_figure(out, p.name, figure)
+    draws = generate_many(p.method, n, PERIODOGRAM_DRAWS, seed=1)  # the registry's default parameters
+    k = 16 if small else 32
+    power = figures.mean_periodogram(draws, k)
+    identical = bool(all(np.array_equal(draws[0], d) for d in draws[1:]))
+    figure = figures.point_set_figure(draws[0], f"{METHODS[p.method].label}: {n} points", 160 if small else 320,
+                                      k, power=power, draws=PERIODOGRAM_DRAWS, identical=identical)
+    radius = np.hypot(*np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1)))
+    low = float(power[(radius > 0) & (radius <= k / 8)].mean())  # white noise: 1 at every frequency
+    peak = float(power.max() / power[radius > 0].mean())
+    what = "the one set's periodogram (deterministic: every draw is this set)" if identical else \
+        f"the periodogram averaged over {PERIODOGRAM_DRAWS} independent draws"
+    measured = (f"Measured on {what}: mean power at the lowest frequencies (0 < |k| <= {k // 8}) {low:.2f} "
+                f"(white noise 1; below 1 is the dark centre of a blue-noise or stratified pattern), strongest peak "
+                f"{peak:.1f} times the mean power.")
+    return _write_figure(out, p.name, figure, measured=measured,
+                         record={"periodogram_draws": PERIODOGRAM_DRAWS, "points": n,
+                                 "periodogram_draws_identical": identical, "low_frequency_power": round(low, 4),
+                                 "peak_over_mean": round(peak, 2)})
 
 
 def _mitchell_incremental(p: Preset, out: Path, small: bool, tick) -> Outcome:
@@ -173,8 +285,20 @@ def _mitchell_incremental(p: Preset, out: Path, small: bool, tick) -> Outcome:
     video = figures.reveal_frames(pts, steps, 200 if small else 540, "best candidate: {n} samples",
                                   hold=dict.fromkeys(counts, 8))  # hold at the lecture's counts
     files = write_videos([v.pixels for v in video], out, p.name, 8)
-    return _write_figure(out, p.name, figure, files=files + [out / f"{p.name}.blend"],
-                         text={"video": video[0].text_json()})
+    from scipy.spatial import cKDTree
+
+    def closest(q: np.ndarray) -> float:  # the closest pair's distance, in units of the spacing 1/sqrt(n)
+        return float(cKDTree(q).query(q, k=2)[0][:, 1].min() * np.sqrt(len(q)))
+
+    spread = {n: closest(pts[:n]) for n in counts}
+    randoms = {n: closest(generate_many("random", n, 1, seed=1)[0]) for n in counts}
+    measured = ("Measured: the closest two points of each prefix, in units of the spacing 1/sqrt(n): "
+                + ", ".join(f"{n}: {d:.2f}" for n, d in spread.items()) + " (uniform random points: "
+                + ", ".join(f"{d:.2f}" for d in randoms.values()) + ").")
+    return _write_figure(out, p.name, figure, files=files + [out / f"{p.name}.blend"], measured=measured,
+                         text={"video": video[0].text_json()},
+                         record={"loop_frames": len(video), "mp4_loops": MP4_LOOPS if ffmpeg_available() else 0,
+                                 "closest_pair_over_spacing": {str(n): round(d, 3) for n, d in spread.items()}})
 
 
 def _adaptive(p: Preset, out: Path, small: bool, tick) -> Outcome:
@@ -204,27 +328,49 @@ def _adaptive(p: Preset, out: Path, small: bool, tick) -> Outcome:
     labels = [[k if k != "adaptive" else f"adaptive {result.mean_spp:.1f} spp", *note,
                f"RMSE {errors[k]:.4f}"] for k, note in zip(images, notes)]
     labels.append(["samples per pixel", f"dark 0 .. yellow {int(spp_map.max())}"])
-    return _write_figure(out, p.name, figures.labelled_tiles(panels, labels, 2 if small else 4), errors=errors)
+    measured = (f"Measured against the exact box integral: {_measured_sentence(errors, 'RMSE', 4)}; adaptive used "
+                f"{result.total_samples} samples, uniform jitter {budget}.")
+    return _write_figure(out, p.name, figures.labelled_tiles(panels, labels, 2 if small else 4), errors=errors,
+                         measured=measured)
 
 
-WHITTED_PHASES = {1: (30, 90, 255), 2: (20, 180, 60), 3: (240, 60, 30)}
+WHITTED_PHASES = {1: OKABE_ITO["blue"], 2: OKABE_ITO["bluish_green"], 3: OKABE_ITO["vermillion"]}
 
 
 def _whitted(p: Preset, out: Path, small: bool, tick) -> Outcome:
-    """Whitted's recursive refinement: the samples of phases I, II, III over the image."""
+    """Whitted's recursive refinement: the samples of phases I, II, III over the image, over the outline of the
+    true geometry (the scene's analytic twin on the magnified grid), and how many samples land on a thin line."""
     from ..core.refine.whitted import WhittedSpec, whitted_render
+    from ..core.scenes.twins import TwinEvaluator
 
     spec = _scene_spec(p.scene, small, (12, 8) if small else (24, 16))
     with _cycles(spec) as ev:
         result = finish(whitted_render(WhittedSpec(depth=2, threshold=0.2), ev, spec.width, spec.height))
+    factor, unit = (16 if small else 32), 2 ** 3
+    twin = TwinEvaluator(spec)
+    rows, cols = np.indices((spec.height * factor, spec.width * factor))
+    truth = twin.values((cols + 0.5) / factor, (rows + 0.5) / factor)
+    pts = np.asarray(result.samples, dtype=np.float64).reshape(-1, 3)
+    at = twin.values(pts[:, 0] / unit, pts[:, 1] / unit)
+    line = np.asarray(spec.params.get("line_color", [np.nan] * 3), dtype=np.float64)
+    on_line = int(np.all(np.isclose(at[:, :3], line), axis=1).sum())
+    line_px = int(np.all(np.isclose(truth[..., :3], line), axis=-1).sum())
     counts = " + ".join(str(c) for c in result.counts)
-    label = f"phases I (blue), II (green), III (red): {counts} = {result.total} of {result.possible} samples"
-    figure = figures.phase_figure(srgb_bytes(result.image), result.samples, 16 if small else 32, 2 ** 3, label,
-                                  WHITTED_PHASES)
-    return _write_figure(out, p.name, figure)
+    lines = [f"phases I (blue), II (green), III (vermillion): {counts} = {result.total} of {result.possible} samples",
+             f"outline: the true edge and thin lines; {on_line} of {result.total} samples land on a thin line"]
+    figure = figures.phase_figure(srgb_bytes(result.image), result.samples, factor, unit, lines, WHITTED_PHASES,
+                                  truth=truth)
+    share = line_px / truth[..., 0].size
+    measured = (f"Measured: {result.total} of {result.possible} possible samples ({counts} in phases I, II, III); "
+                f"{on_line} of them land on a thin line, which covers {share:.1%} of the picture (the outline "
+                "shows where the true lines run).")
+    return _write_figure(out, p.name, figure, measured=measured,
+                         record={"samples": result.total, "possible": result.possible, "on_thin_line": on_line,
+                                 "thin_line_share": round(share, 4)})
 
 
-MAKERS = {"comparison": _comparison, "frames": _frames, "points": _point_set, "mitchell": _mitchell_incremental,
+MAKERS = {"comparison": _comparison, "same_spp": _same_spp,
+          "frames": _frames, "points": _point_set, "mitchell": _mitchell_incremental,
           "adaptive": _adaptive, "whitted": _whitted}  # one figure maker per kind of preset
 
 
@@ -257,10 +403,11 @@ def preset_steps(name: str, out_dir, small: bool = False):
     seconds = time.perf_counter() - t0
     if done < total:
         yield total, total
-    record = {"name": name, "title": p.title, "caption": p.caption, "command": p.command(small),
+    caption = " ".join(filter(None, [p.caption, outcome.measured]))  # the preset's words, then its numbers
+    record = {"name": name, "title": p.title, "caption": caption, "command": p.command(small),
               "seconds": round(seconds, 2), "errors": {k: round(v, 5) for k, v in outcome.errors.items()},
               "figure": outcome.figure.name, "files": [Path(f).name for f in outcome.files],
-              "video": ffmpeg_available() or None, "text": outcome.text}
+              "video": ffmpeg_available() or None, "text": outcome.text, **outcome.record}
     (out / f"{name}.json").write_text(json.dumps(record, indent=2))
     return outcome.figure
 
