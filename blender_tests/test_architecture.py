@@ -131,6 +131,7 @@ def test_study_records_are_read_by_attribute_outside_sweep():
     assert offenders == []
 
 
+@pytest.mark.blender
 def test_extension_modules_and_study_outputs_work_without_matplotlib(tmp_path):
     """Every add-on module imports, and the study writes its tables, with matplotlib made unimportable."""
     code = f"""
@@ -180,6 +181,7 @@ def test_readme_architecture_is_the_tree():
     assert named - files == set(), "names in the README's architecture section with no file"
 
 
+@pytest.mark.slow
 def test_mypy_is_clean_on_the_core():
     """Checked against the default line's numpy 2 stubs; numpy 1.26 (Blender 4.5) types some calls differently."""
     pytest.importorskip("mypy")

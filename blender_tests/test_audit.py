@@ -424,6 +424,7 @@ def test_poisson_high_dimensions_min_distance(dim, n, toroidal, seed):
     assert pairwise_min_distance(pts, toroidal) >= default_radius(n, dim)
 
 
+@pytest.mark.slow
 def test_poisson_fill_has_no_lattice_spike_like_dart_throwing():
     """Seed-averaged periodogram of the maximal fill: no ring holds a value far above its mean;
     plain dart throwing at the same radius is the yardstick."""
@@ -482,6 +483,7 @@ def naive_winner(candidates: np.ndarray, points: np.ndarray, toroidal: bool) -> 
     return int(np.argmax((d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]).min(axis=1)))
 
 
+@pytest.mark.slow
 @settings(AUDIT, max_examples=4)
 @given(n=st.integers(250, 330), quality=st.sampled_from([10, 20]), toroidal=st.booleans(), seed=seeds)
 def test_best_candidate_every_step_is_the_argmax_over_all_its_candidates(n, quality, toroidal, seed):
@@ -520,6 +522,7 @@ def test_best_candidate_prefix_does_not_depend_on_the_run_length(short, toroidal
     assert np.array_equal(best_candidate(short, 2, np.random.default_rng(seed), 10, toroidal), long[:short])
 
 
+@pytest.mark.slow
 def test_best_candidate_patterns_distributed_as_plain_mitchell():
     """Against the plain search from the definition (every candidate drawn, other seeds): the
     nearest-neighbour distances of 140-point, q = 25 patterns (lazy from k = 82) agree (KS)."""

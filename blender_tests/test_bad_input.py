@@ -310,7 +310,16 @@ def no_half_written_files(root: Path) -> list[str]:
     return bad
 
 
-@pytest.mark.parametrize("i", range(len(CASES)), ids=[f"{c[0]}:{' '.join(c[1])[:60]}" for c in CASES])
+BLENDER_OPENS = ("fake_header.blend",)  # a case naming one of these has Blender itself open the file
+
+
+def _case(i: int):
+    script, args, _ = CASES[i]
+    marks = [pytest.mark.blender] if any(name in a for a in args for name in BLENDER_OPENS) else []
+    return pytest.param(i, marks=marks, id=f"{script}:{' '.join(args)[:60]}")
+
+
+@pytest.mark.parametrize("i", [_case(i) for i in range(len(CASES))])
 def test_bad_input_is_one_clean_line(i, results, place):
     script, args, needle = CASES[i]
     done = results[i]
@@ -443,6 +452,7 @@ def test_scene_schema_names_file_key_and_what_is_allowed(place):
 
 # --- 14.7: a valid .blend renders with a clean stderr -----------------------------------------
 
+@pytest.mark.blender
 def test_valid_blend_renders_with_clean_stderr(tmp_path):
     env = dict(os.environ, SAMPLING_LAB_CACHE=str(tmp_path / "cache"))
     blend = tmp_path / "edge.blend"

@@ -175,6 +175,7 @@ def _empty_on_png(board: np.ndarray, cell: int = 4):
     return largest_empty_on_image(board, cell)
 
 
+@pytest.mark.blender
 def test_board_png_holds_every_tile_pixel_exact(results):
     from PIL import Image
 
@@ -219,6 +220,7 @@ def test_board_png_holds_every_tile_pixel_exact(results):
     assert inset["magnify"] >= 6
 
 
+@pytest.mark.blender
 def test_three_row_grid_board_png_has_no_empty_region_larger_than_a_tile(tmp_path):
     """A real methods x spp board of three rows (spp 1, 4, 16): each row opens with the reference,
     drawn pixel-exact; the exported PNG has no background region larger than one tile."""
@@ -273,6 +275,7 @@ def test_board_from_a_folder_that_is_not_results(tmp_path, fresh_blender):
         build_board(tmp_path)
 
 
+@pytest.mark.blender
 def test_board_with_scenes_as_rows(tmp_path):
     from PIL import Image
 
@@ -336,6 +339,7 @@ def test_label_lines_without_blender():
     assert reference_lines({"kind": "exact_box_integral"}, "edge") == ["edge: reference", "exact box integral"]
 
 
+@pytest.mark.blender
 def test_cycles_own_patterns_are_board_columns(tmp_path):
     """compare.py --methods ...,cycles_native:PATTERN: Cycles' own sampler at the same spp as a board tile
     (no pattern panel, its error spectrum shown); the twin evaluator refuses such a column."""

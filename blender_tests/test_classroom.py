@@ -8,6 +8,8 @@ import numpy as np
 import pytest
 from conftest import ROOT
 
+pytestmark = pytest.mark.blender  # every classroom test renders through Blender (Cycles, its FFmpeg)
+
 
 def _mp4_frames(path):
     """(frames, (width, height)) of a video as Blender's own FFmpeg reads it back."""

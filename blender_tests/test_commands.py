@@ -9,6 +9,7 @@ import re
 import shlex
 import subprocess
 
+import pytest
 from conftest import ROOT
 
 LAB = ROOT / "scripts" / "lab"
@@ -54,6 +55,7 @@ def test_readme_commands_are_found():
         "./scripts/lab x --y", "./scripts/lab study --a --b"]
 
 
+@pytest.mark.slow
 def test_every_readme_command_runs_as_printed(tmp_path):
     commands = readme_commands((ROOT / "README.md").read_text())
     failed = []

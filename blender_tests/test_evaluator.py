@@ -209,6 +209,7 @@ def test_4096_pass_accumulation_is_exact_to_1e12():
     assert abs(img[0, 0, 0] - exact) < 1e-12
 
 
+@pytest.mark.blender
 def test_killed_render_resumes_bit_identical(tmp_path):
     import OpenEXR
 

@@ -406,6 +406,7 @@ def test_study_rows_parse_and_refuse_with_one_line():
     assert [p.method for p in points] == ["sobol_owen@zsobol", "cycles_native:BLUE_NOISE", "cycles_native"]
 
 
+@pytest.mark.slow
 def test_small_study_records_error_spectra_and_orders_rmse(tmp_path):
     import json
     import subprocess

@@ -71,6 +71,7 @@ def test_adaptive_reuses_every_earlier_sample():
     assert full.total_samples <= 32 * 24 * 12 and full.spp_map.max() > 3
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scene", ["edge", "checkerboard"])
 def test_adaptive_beats_uniform_jitter_at_equal_samples(scene):
     from addon.blender.reference import reference_for
@@ -134,6 +135,7 @@ def test_object_id_refines_an_edge_that_contrast_cannot_see(fresh_blender):
     assert (ids.spp_map[:, :8] == 2).all() and (ids.spp_map[:, 16:] == 2).all()
 
 
+@pytest.mark.slow
 def test_render_cli_adaptive_and_whitted(tmp_path):
     for method, extra in (("adaptive", ["--criterion", "contrast,gradient:0.5", "--budget", "20000"]),
                           ("whitted", ["--depth", "3", "--threshold", "0.2"])):

@@ -233,6 +233,7 @@ def test_corrupt_checkpoint_is_reported_by_path_and_never_trusted(tmp_path, dama
     finish(run_render(run, ev, checkpoint=path))
 
 
+@pytest.mark.slow
 def test_kill_at_any_moment_resumes_bit_identical(tmp_path):
     """SIGKILL at several moments after the first interval (twin, many small batches, mitchell 2 px):
     each resume loses at most the last interval and ends bit-identical to the uninterrupted run."""
@@ -257,6 +258,7 @@ def test_kill_at_any_moment_resumes_bit_identical(tmp_path):
     assert np.array_equal(reference, exr_pixels(cut / "image.exr"))
 
 
+@pytest.mark.blender
 def test_cycles_kill_resume_bit_identical_through_pattern_and_texture_paths(tmp_path):
     """Through Cycles, mitchell 256 spp (the issue's case, at 64x64): the first checkpoint comes early,
     not at the end; resume is bit-identical in shift mode (pattern camera) and in independent jitter
@@ -278,6 +280,7 @@ def test_cycles_kill_resume_bit_identical_through_pattern_and_texture_paths(tmp_
         assert np.array_equal(exr_pixels(full / "image.exr"), exr_pixels(cut / "image.exr")), mode
 
 
+@pytest.mark.slow
 def test_ctrl_c_keeps_what_the_message_says(tmp_path):
     common = ["--scene", "edge", "--method", "sobol", "--spp", "512", "--resolution", "96x64", "--filter",
               "gaussian", "--evaluator", "twin", "--quiet"]
@@ -329,6 +332,7 @@ def test_a_second_writer_into_the_same_out_is_refused(tmp_path):
 
 # --- 13.1 one reference_for ---------------------------------------------------------------------
 
+@pytest.mark.slow
 def test_editing_a_scene_changes_the_reference_every_entry_point_uses(tmp_path, monkeypatch):
     """reference.py, compare.py, the study and bench_adaptive all ask reference_for; after an edit of
     the scene file each gets a new, freshly made reference (twin: a cached jitter render)."""
@@ -365,6 +369,7 @@ def test_editing_a_scene_changes_the_reference_every_entry_point_uses(tmp_path, 
     assert ref2["cached"] is False and not np.array_equal(image1, image2) and not np.array_equal(study1, study2)
 
 
+@pytest.mark.blender
 def test_cycles_reference_key_follows_the_scene_file(tmp_path):
     scene = scene_copy(tmp_path)
     env = env_with(tmp_path)
@@ -399,6 +404,7 @@ def test_cache_problems_cost_a_recomputation_never_the_run(tmp_path):
         assert json.loads(done.stdout)["cached"] is False
 
 
+@pytest.mark.slow
 def test_study_rerun_recomputes_points_of_an_edited_scene(tmp_path):
     scene = scene_copy(tmp_path)
     out = tmp_path / "study"
@@ -413,6 +419,7 @@ def test_study_rerun_recomputes_points_of_an_edited_scene(tmp_path):
     assert "0 already done, 2 to run" in edited.stderr
 
 
+@pytest.mark.slow
 def test_points_made_with_another_stream_of_a_method_are_never_reused(tmp_path):
     """Best candidate's candidate stream changed (stream 2): study points and run identities carry
     the stream; points recorded without it (stream 1) or with another are run again."""

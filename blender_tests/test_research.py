@@ -589,6 +589,7 @@ def test_patterns_cli_takes_a_randomize_choice(tmp_path):
 
 # ---------------------------------------------------------------- the measures reach analyze.py and the study
 
+@pytest.mark.slow
 def test_analyze_reports_the_discrepancies_and_draws_the_pcf(tmp_path):
     from PIL import Image
 

@@ -149,6 +149,7 @@ def test_build_twice_identical_and_no_stray_datablocks(fresh_blender):
         assert after["cameras"] - before["cameras"] == 2 and after["worlds"] - before["worlds"] == 2
 
 
+@pytest.mark.blender
 def test_scene_script_saves_a_blend(tmp_path):
     out = tmp_path / "fence.blend"
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "scene.py"), "fence", "--out", str(out)],

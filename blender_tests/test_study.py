@@ -24,6 +24,7 @@ def small_study(tmp_path_factory):
     return out, json.loads(done.stdout)
 
 
+@pytest.mark.slow
 def test_small_study_outputs_and_plausible_slopes(small_study):
     out, summary = small_study
     for name in ("points.csv", "points.json", "slopes.json", "summary.md", "plot_edge.png", "plot_zone_plate.png"):
@@ -140,6 +141,7 @@ def test_time_repeats_is_checked_at_the_door(monkeypatch, tmp_path):
     assert done.returncode == 2 and done.stderr.count("\n") == 1 and "SAMPLING_LAB_TIME_REPEATS" in done.stderr
 
 
+@pytest.mark.slow
 def test_study_resumes_without_recomputing(small_study, tmp_path):
     out, _ = small_study
     lines = (out / "points.jsonl").read_text().splitlines()
@@ -156,6 +158,7 @@ def test_study_resumes_without_recomputing(small_study, tmp_path):
     assert a == b  # same seed, same bits
 
 
+@pytest.mark.slow
 def test_dask_local_cluster_survives_a_killed_worker():
     from distributed import Client, as_completed
     from study import local_cluster
