@@ -339,6 +339,9 @@ def test_no_temporaries_left_anywhere(results, place):
 # --- numeric arguments, driven by hypothesis (in-process: bounded examples, no process per case) ----------
 
 def run_in_process(script: str, argv: list[str]) -> tuple[int, str]:
+    """(exit code, stderr) of a script run in this process. The tests below look for the option exactly as the
+    user typed it, followed by a colon ("--spp: ", or argparse's "argument --spp: "): a line that named only
+    "spp" or "resolution" would not tell the user which option to change."""
     err = io.StringIO()
     old_argv = sys.argv
     sys.argv = [str(SCRIPTS / script), *argv]
@@ -363,7 +366,7 @@ hyp = settings(max_examples=12, deadline=None, suppress_health_check=[HealthChec
 def test_render_spp_out_of_range(tmp_path, spp):
     code, err = run_in_process("render.py", ["--scene", "edge", "--evaluator", "twin", "--spp", str(spp),
                                              "--out", str(tmp_path / "o")])
-    assert_clean_refusal(code, err, "spp", spp)
+    assert_clean_refusal(code, err, "--spp: ", spp)
     assert not (tmp_path / "o").exists()
 
 
@@ -377,7 +380,7 @@ def test_resolution_any_pair(tmp_path, w, h):
     for script, extra in (("render.py", ["--scene", "edge"]), ("compare.py", ["--no-board"])):
         code, err = run_in_process(script, [*extra, "--evaluator", "twin", "--resolution", f"{w}x{h}",
                                             "--out", str(tmp_path / "o")])
-        assert_clean_refusal(code, err, "resolution", (script, w, h))
+        assert_clean_refusal(code, err, "--resolution: ", (script, w, h))
 
 
 @hyp
@@ -388,7 +391,7 @@ def test_render_non_numbers(tmp_path, value, option):
     if option == "--threshold":
         argv += ["--method", "adaptive"]
     code, err = run_in_process("render.py", argv)
-    assert_clean_refusal(code, err, option.lstrip("-")[:5], (option, value))
+    assert_clean_refusal(code, err, f"{option}: ", (option, value))
 
 
 @hyp
@@ -396,7 +399,7 @@ def test_render_non_numbers(tmp_path, value, option):
 def test_criterion_weights(tmp_path, weight):
     code, err = run_in_process("render.py", ["--scene", "edge", "--evaluator", "twin", "--method", "adaptive",
                                              "--criterion", f"contrast:{weight!r}", "--out", str(tmp_path / "o")])
-    assert_clean_refusal(code, err, "--criterion", weight)
+    assert_clean_refusal(code, err, "--criterion: ", weight)
 
 
 @hyp
@@ -405,7 +408,7 @@ def test_study_counts(tmp_path, option, value):
     if (option == "--seeds" and 1 <= value <= 100) or (option == "--workers" and 0 <= value <= 4 * os.cpu_count()):
         return
     code, err = run_in_process("study.py", [option, str(value), "--out", str(tmp_path / "o")])
-    assert_clean_refusal(code, err, option, value)
+    assert_clean_refusal(code, err, f"{option}: ", value)
 
 
 @hyp
@@ -413,7 +416,7 @@ def test_study_counts(tmp_path, option, value):
 def test_compare_numbers(tmp_path, option, value):
     code, err = run_in_process("compare.py", ["--evaluator", "twin", option, str(value), "--no-board",
                                               "--out", str(tmp_path / "o")])
-    assert_clean_refusal(code, err, option, value)
+    assert_clean_refusal(code, err, f"{option}: ", value)
 
 
 @hyp
