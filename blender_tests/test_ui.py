@@ -82,6 +82,62 @@ def test_render_operator_resumes_only_its_own_checkpoint(installed_addon, fresh_
         == tmp_path / f"{name}-3"
 
 
+def _this_runs_checkpoint(bpy, installed_addon, scene, doctor=None):
+    """The unfinished checkpoint the render operator would leave for these settings (its first pass, as after
+    Esc), made by the operator's own make_job and the core's run_render; doctor(arrays) may edit its sums
+    before the file is signed again. Returns the run folder the operator will pick."""
+    import importlib
+    from types import SimpleNamespace
+
+    ops = importlib.import_module(f"{installed_addon.__name__}.blender.operators")
+    rj = importlib.import_module(f"{installed_addon.__name__}.core.render.render_job")
+    caught = SimpleNamespace(_job=lambda spec, evaluator, identity: (spec, evaluator, identity))
+    with bpy.context.temp_override(scene=scene):
+        spec, evaluator, identity = ops.SAMPLING_OT_render.make_job(caught, bpy.context)
+    folder = caught._out
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / "checkpoint.npz"
+    with evaluator as ev:
+        job = rj.run_render(spec, ev, checkpoint=path, identity=identity)
+        next(job)
+        job.close()  # the UI's Esc: the finished pass stays in the checkpoint
+    if doctor is not None:
+        with np.load(path) as z:
+            arrays = {k: z[k] for k in z.files if k != "checksum"}
+        doctor(arrays)
+        arrays["checksum"] = np.asarray(rj._digest(arrays))
+        with open(path, "wb") as f:
+            np.savez(f, **arrays)
+    assert sorted(p.name for p in folder.iterdir()) == ["checkpoint.npz"]
+    return folder
+
+
+def test_render_operator_resumes_its_own_unfinished_checkpoint(installed_addon, fresh_blender, tmp_path):
+    """The resume half: a folder holding only this very run's unfinished checkpoint is the one the operator
+    renders into; it continues from the kept passes (the image equals the uninterrupted run's bit for bit, and
+    a kept pass whose sums were doubled shows in the image, so the passes were not rendered again) and leaves
+    run.json and no checkpoint behind."""
+    import OpenEXR
+
+    def pixels(folder):
+        with OpenEXR.File(str(folder / "image.exr")) as f:
+            return f.channels()["RGB"].pixels.copy()
+
+    bpy = fresh_blender
+    edge = _alias(bpy, "edge", tmp_path / "whole", spp=16)
+    assert _render(bpy, edge) == {"FINISHED"}
+    (whole,) = (tmp_path / "whole").iterdir()
+    for out, doctor in (("resumed", None), ("doctored", lambda a: a["sum"].__imul__(2.0))):
+        edge.sampling_lab.output_dir = str(tmp_path / out)
+        folder = _this_runs_checkpoint(bpy, installed_addon, edge, doctor)
+        assert folder.name == whole.name
+        assert _render(bpy, edge) == {"FINISHED"}
+        assert sorted(p.name for p in (tmp_path / out).iterdir()) == [folder.name]  # no -2: this folder
+        assert sorted(p.name for p in folder.iterdir()) == ["image.exr", "image.png", "run.json"]
+        same = np.array_equal(pixels(folder), pixels(whole))
+        assert same if doctor is None else not same, out
+
+
 def test_output_that_is_a_file_is_one_error_report(ui):
     """Output pointing at a file: an ERROR report naming Output, never a Python traceback."""
     bpy, s, out = ui
