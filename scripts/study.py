@@ -43,6 +43,46 @@ def local_cluster(workers: int):
                         scheduler_kwargs={"dashboard_address": ":0"})
 
 
+CONNECT_S = 10  # seconds to reach a --scheduler
+WORKER_WAIT_S = float(os.environ.get("SAMPLING_LAB_WORKER_WAIT_S", "60"))  # seconds for a first worker to join
+POINT_MODULE = "addon.blender.study_point"  # what the scheduler (to read the graph) and the workers import
+
+
+def _cannot_import(who: str, start: str, exc: BaseException) -> _cli.UsageError:
+    return _cli.UsageError(f"--scheduler: {who} cannot import this checkout ({type(exc).__name__}: {_cli.one_line(exc)}"
+                           f"); start it with {start}, or with {_cli.ROOT} first on its PYTHONPATH")
+
+
+def connect(scheduler: str):
+    """A Client of a running cluster, checked before any point is sent: the scheduler answers, it and every worker
+    import this checkout (the scheduler must too: it reads the task graph), and a worker has joined."""
+    from distributed import Client
+
+    try:
+        client = Client(scheduler, timeout=CONNECT_S)
+    except (OSError, TimeoutError, ValueError) as exc:
+        raise _cli.UsageError(f"--scheduler: no Dask scheduler answers at {scheduler} ({_cli.one_line(exc)[:160]}); "
+                              "start one with ./scripts/lab cluster scheduler") from None
+    try:
+        try:
+            client.run_on_scheduler(exec, f"import {POINT_MODULE}")
+        except ImportError as exc:
+            raise _cannot_import(f"the scheduler at {scheduler}", "./scripts/lab cluster scheduler", exc) from None
+        try:
+            client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+        except TimeoutError:
+            raise _cli.UsageError(f"--scheduler: no worker joined the scheduler at {scheduler} in {WORKER_WAIT_S:g} s; "
+                                  f"start one with ./scripts/lab cluster worker {scheduler}") from None
+        for worker, answer in client.run(exec, f"import {POINT_MODULE}", on_error="return").items():
+            if isinstance(answer, BaseException):
+                raise _cannot_import(f"worker {worker} of {scheduler}", f"./scripts/lab cluster worker {scheduler}",
+                                     answer)
+    except BaseException:
+        client.close()
+        raise
+    return client
+
+
 def run_dask(points, sink, bar, workers: int, scheduler: str | None):
     from distributed import Client, as_completed
 
@@ -52,7 +92,7 @@ def run_dask(points, sink, bar, workers: int, scheduler: str | None):
     os.environ["PYTHONPATH"] = os.pathsep.join(filter(None, [str(_cli.ROOT), os.environ.get("PYTHONPATH")]))
     cluster = None
     if scheduler:
-        client = Client(scheduler)
+        client = connect(scheduler)
     else:
         cluster = local_cluster(workers)
         client = Client(cluster)
@@ -60,7 +100,14 @@ def run_dask(points, sink, bar, workers: int, scheduler: str | None):
         futures = [client.submit(run_point, p, key=f"point-{i}-{abs(hash(p.key))}", pure=False, retries=3)
                    for i, p in enumerate(points)]
         for future in as_completed(futures):
-            sink(future.result())  # a lost worker's point is rescheduled by Dask; only it is recomputed
+            try:
+                record = future.result()
+            except RuntimeError as exc:  # a worker or scheduler that joined after the check, without the checkout
+                if "deserializ" not in str(exc):
+                    raise
+                raise _cli.UsageError(f"--scheduler: the cluster cannot read this study's points ({_cli.one_line(exc)}"
+                                      "); start its scheduler and workers with ./scripts/lab cluster") from None
+            sink(record)  # a lost worker's point is rescheduled by Dask; only it is recomputed
             bar.update(1)
     finally:
         client.close()
@@ -85,6 +132,8 @@ def main(args) -> int:
     from addon.core.render.run_folder import claim_folder
 
     scenes, methods, spps, resolution = check_args(args)
+    if args.scheduler:  # a cluster that cannot run the points is refused before --out is made
+        connect(args.scheduler).close()
     with claim_folder(args.out) as out:  # a refused run leaves no --out folder and no lock file
         return run_study(args, out, scenes, methods, spps, resolution)
 
