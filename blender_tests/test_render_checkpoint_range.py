@@ -1,5 +1,5 @@
 """A checkpoint whose checksum is valid but whose pass counter is out of range (0, or more passes than
-the run has: next_pass > spp) is refused by its range check, not trusted. test_reliability.py damages
+the run has: next_pass > spp) is refused by its range check, not trusted. test_render_checkpoints.py damages
 next_pass without re-signing the file, which only the checksum catches; here the file is re-signed, so
 only the range check in load_checkpoint stands between it and a resumed run."""
 

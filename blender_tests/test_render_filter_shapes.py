@@ -2,7 +2,7 @@
 (not from addon/core/render/filters.py): weight_1d(name, r, x) must equal h(x) / integral of h over [-r, r]
 at points across the support, at the default radius and at another one. A shape with the wrong width (a
 Gaussian sigma of r/2 instead of r/3, a Lanczos of 2 lobes, a Blackman-Harris with a wrong term) fails here
-even though it still integrates to one and keeps constants (test_evaluator.py checks those)."""
+even though it still integrates to one and keeps constants (test_render_evaluator.py checks those)."""
 
 from __future__ import annotations
 

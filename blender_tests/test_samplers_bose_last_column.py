@@ -1,6 +1,6 @@
 """Bose's orthogonal array at its most columns, dim = p + 1, as an explicit case: the last column
 (a0 + (p - 1) a1 mod p) must form a strength-2 pair with every other column. The hypothesis test in
-test_research.py draws dim only up to p + 1 and may not reach it; here every small prime does, with
+test_samplers_research_families.py draws dim only up to p + 1 and may not reach it; here every small prime does, with
 and without jitter, counted in exact arithmetic."""
 
 from __future__ import annotations

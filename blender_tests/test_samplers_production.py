@@ -1,6 +1,6 @@
-"""Beyond the lecture: Owen-scrambled Sobol' (Burley 2020), pmj02 (Christensen et al. 2018), the zsobol
-mode (Ahmed & Wonka 2020, as pbrt-v4) and the error spectrum, each against its defining property with
-slow references written here."""
+"""Samplers: the ones production renderers ship: Owen-scrambled Sobol' (Burley 2020), pmj02 (Christensen et al.
+2018), the zsobol mode (Ahmed & Wonka 2020, as pbrt-v4), each against its defining property with slow references
+written here; same seed, same bits; bad input names the parameter."""
 
 import hashlib
 import warnings
@@ -11,7 +11,6 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from addon.core.measures.analysis import error_spectrum
 from addon.core.samplers import owen, pmj
 from addon.core.samplers.decorrelation import PixelPattern
 from addon.core.samplers.registry import METHODS, generate, generate_many
@@ -318,156 +317,3 @@ def test_zsobol_pixel_and_quad_sample_sets_are_nets():
     for r in range(0, 8, 2):
         for c in range(0, 8, 2):
             assert elementary_interval_failures(pts[r:r + 2, c:c + 2].reshape(-1, 2), 6) == []
-
-
-# -- error spectrum ---------------------------------------------------------------------------------
-def test_error_spectrum_white_and_blue_and_bad_input():
-    rng = np.random.default_rng(0)
-    white = error_spectrum(rng.normal(size=(128, 128)))
-    assert abs(white["blueness"] - 1) < 0.05 and abs(white["white_low_fraction"] - np.pi * 0.25**2) < 0.01
-    flat = np.array(white["radial_power"])
-    assert abs(flat[4:32].mean() - 1) < 0.1 and abs(flat[32:].mean() - 1) < 0.1  # flat at the variance
-    noise = rng.normal(size=(128, 128))
-    blue = noise - 0.25 * (np.roll(noise, 1, 0) + np.roll(noise, -1, 0) + np.roll(noise, 1, 1) + np.roll(noise, -1, 1))
-    assert error_spectrum(blue)["blueness"] < 0.5
-    with pytest.raises(ValueError, match="error: expected"):
-        error_spectrum(np.zeros(5))
-    with pytest.raises(ValueError, match="low: a frequency"):
-        error_spectrum(np.zeros((4, 4)), low=0.9)
-
-
-SMOOTH_ZONE_PLATE = """kind = "zone_plate"
-title = "Zone plate below Nyquist"
-resolution = [64, 64]
-frame = 1
-[camera]
-type = "ORTHO"
-location = [0.0, 0.0, 5.0]
-rotation_deg = [0.0, 0.0, 0.0]
-ortho_scale = 4.0
-[params]
-k = 6.0
-centre = [0.0, 0.0]
-low = [0.0, 0.0, 0.0]
-high = [1.0, 1.0, 1.0]
-background = [0.0, 0.0, 0.0]
-"""
-
-
-def twin_errors(scene_file, method, mode, spp, seeds):
-    from addon.core.render.render_job import RenderSpec, finish, run_render
-    from addon.core.scenes.scene_spec import load_scene
-    from addon.core.scenes.twins import TwinEvaluator
-
-    spec = load_scene(str(scene_file))
-    with TwinEvaluator(spec) as ev:
-        ref = ev.box_integral()
-        return [finish(run_render(RenderSpec(scene=str(scene_file), method=method, spp=spp, mode=mode, seed=s,
-                                             width=spec.width, height=spec.height), ev)).image - ref for s in seeds]
-
-
-def test_random_error_is_white_and_zsobol_error_is_blue(tmp_path):
-    """Through the twin evaluator (the render job's --evaluator twin path) on a zone plate whose rings stay
-    below Nyquist, so that neighbouring pixels integrate similar functions (Ahmed & Wonka's setting)."""
-    scene = tmp_path / "smooth_zone_plate.toml"
-    scene.write_text(SMOOTH_ZONE_PLATE)
-    spp = 16
-    random = [error_spectrum(e)["blueness"] for e in twin_errors(scene, "random", "shift", spp, range(3))]
-    assert all(0.85 < b < 1.15 for b in random), random
-    sobol = twin_errors(scene, "sobol", "shift", spp, range(3))
-    zsobol = twin_errors(scene, "sobol_owen", "zsobol", spp, range(3))
-    for s, z in zip(sobol, zsobol):
-        low_s, low_z = error_spectrum(s), error_spectrum(z)
-        assert low_z["blueness"] < 0.7 < 0.85 < low_s["blueness"]
-        white = low_s["white_low_fraction"]
-        energy_s = low_s["low_fraction"] * np.mean(s.mean(axis=2) ** 2)
-        energy_z = low_z["low_fraction"] * np.mean(z.mean(axis=2) ** 2)
-        assert energy_z < energy_s and white == low_z["white_low_fraction"]
-    # Ahmed & Wonka: the same RMSE as the base sampler (Owen-scrambled Sobol' per pixel), only bluer
-    base = twin_errors(scene, "sobol_owen", "independent", spp, range(3))
-    rmse = [float(np.sqrt(np.mean(np.square(e)))) for e in base + zsobol]
-    assert max(rmse[3:]) < 1.5 * min(rmse[:3]) and min(rmse[3:]) > min(rmse[:3]) / 1.5
-
-
-# -- the study: rows with their own mode, Cycles' own patterns, error spectra per point --------------
-def test_study_rows_parse_and_refuse_with_one_line():
-    from addon.core.study.sweep import NATIVE, parse_row, plan
-
-    assert parse_row("sobol_owen@zsobol") == ("sobol_owen", "zsobol", None)
-    assert parse_row("pmj02") == ("pmj02", None, None)
-    assert parse_row("cycles_native:TABULATED_SOBOL", "cycles") == (NATIVE, None, "TABULATED_SOBOL")
-    with pytest.raises(ValueError, match="needs --evaluator cycles"):
-        parse_row("cycles_native:BLUE_NOISE", "twin")
-    with pytest.raises(ValueError, match="mode: unknown 'spiral'"):
-        parse_row("sobol_owen@spiral")
-    with pytest.raises(ValueError, match="method: unknown 'zsobol'"):
-        parse_row("zsobol")
-    points = plan(["edge"], ["sobol_owen@zsobol", "cycles_native:BLUE_NOISE"], [16], 1, "cycles")
-    assert [p.method for p in points] == ["sobol_owen@zsobol", "cycles_native:BLUE_NOISE", "cycles_native"]
-
-
-@pytest.mark.slow
-def test_small_study_records_error_spectra_and_orders_rmse(tmp_path):
-    import json
-    import subprocess
-    import sys
-
-    from conftest import ROOT
-
-    rows = "random,sobol,sobol_owen,pmj02,sobol_owen@zsobol"
-    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), "--scenes", "edge", "--methods", rows,
-                           "--spp", "4,16,64", "--seeds", "1", "--out", str(tmp_path)], capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
-    records = json.loads((tmp_path / "points.json").read_text())
-    assert {r["method"] for r in records} == set(rows.split(","))
-    for r in records:
-        assert 0 < r["error_low_fraction"] < 1 and r["error_blueness"] > 0
-        assert abs(r["error_low_fraction_white"] - np.pi / 16) < 0.02
-    summary = (tmp_path / "summary.md").read_text()
-    assert "Order of RMSE at 16 spp" in summary and "| edge | 5 |" in summary
-    assert "| Ahmed & Wonka 2020: ... and a blue error spectrum (sobol_owen@zsobol / sobol_owen, error_blueness) " \
-           "| edge | 16 |" in summary
-    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), "--scenes", "edge", "--methods",
-                          "cycles_native:BLUE_NOISE", "--out", str(tmp_path / "bad")], capture_output=True, text=True)
-    assert bad.returncode == 2 and "needs --evaluator cycles" in bad.stderr and len(bad.stderr.splitlines()) == 1
-
-
-def test_cycles_native_patterns_as_study_rows(fresh_blender):
-    """Every sampling pattern the running Blender offers (debug ones included) renders as its own row;
-    the scene's pattern and the preferences are restored."""
-    from addon.blender.native_patterns import sampling_patterns
-    from addon.blender.study_point import run_point
-    from addon.core.study.sweep import StudyPoint
-
-    prefs = fresh_blender.context.preferences
-    before = (prefs.experimental.use_cycles_debug, prefs.view.show_developer_ui)
-    patterns = sampling_patterns()
-    assert {"AUTOMATIC", "TABULATED_SOBOL", "BLUE_NOISE"} <= set(patterns)
-    assert set(sampling_patterns(debug=False)) < set(patterns)  # the debug ones are there too
-    records = {p: run_point(StudyPoint("edge", f"cycles_native:{p}", 16, 0, "cycles", "shift", (24, 16)))
-               for p in patterns}
-    for p, r in records.items():
-        assert 0 < r.rmse < 0.1 and r.error_blueness > 0, p
-    assert len({round(r.rmse, 12) for r in records.values()}) > 1  # really different patterns
-    assert (prefs.experimental.use_cycles_debug, prefs.view.show_developer_ui) == before
-    with pytest.raises(ValueError, match="cycles_native:SPIRAL is not a sampling pattern"):
-        run_point(StudyPoint("edge", "cycles_native:SPIRAL", 16, 0, "cycles", "shift", (24, 16)))
-
-
-def test_zsobol_through_cycles_equals_the_twin(fresh_blender):
-    """zsobol positions are not computed in the pattern camera: they go through the texture camera,
-    and land where the twin evaluates them."""
-    from addon.blender.evaluator import CyclesEvaluator
-    from addon.blender.scene_builder import build_scene
-    from addon.core.render.render_job import RenderSpec, finish, run_render
-    from addon.core.scenes.scene_spec import load_scene
-    from addon.core.scenes.twins import TwinEvaluator
-
-    spec = load_scene("edge")
-    spec.resolution = (24, 16)
-    run = RenderSpec(scene="edge", method="sobol_owen", spp=16, mode="zsobol", width=24, height=16, seed=2)
-    with TwinEvaluator(spec) as ev:
-        twin = finish(run_render(run, ev)).image
-    with CyclesEvaluator(build_scene(spec)) as ev:
-        cycles = finish(run_render(run, ev)).image
-    assert np.abs(cycles - twin).max() < 0.02

@@ -3,7 +3,8 @@ stderr that names the parameter or file, no traceback, no hang and no half-writt
 
 The table runs as subprocesses, a few at a time (one shared fixture), so the whole file stays well
 under two minutes on 2 cores; the numeric cases are also driven by hypothesis in-process (bounded
-examples). The resume-after-edit and concurrent-writer cases are in test_reliability.py.
+examples). The resume-after-edit and concurrent-writer cases are in test_render_checkpoints.py and
+test_cli_one_writer.py.
 """
 
 from __future__ import annotations

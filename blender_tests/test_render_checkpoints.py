@@ -1,5 +1,6 @@
-"""Nothing silently wrong: runs know their inputs, checkpoints are on time and never trusted blindly,
-one writer per folder, one reference per scene content (issues 13.1 and 14)."""
+"""Render: nothing silently wrong (issue 14): a run knows its inputs (scene edits, evaluator, identity in run.json and
+the EXR header), checkpoints fall due on time, are checked and never trusted blindly, a killed or Ctrl-C'd run
+resumes bit-identical."""
 
 from __future__ import annotations
 
@@ -13,43 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import ROOT
-
-RENDER = str(ROOT / "scripts" / "render.py")
-COMPARE = str(ROOT / "scripts" / "compare.py")
-REFERENCE = str(ROOT / "scripts" / "reference.py")
-
-
-def scene_copy(tmp_path: Path, name: str = "checkerboard") -> Path:
-    path = tmp_path / f"{name}_copy.toml"
-    path.write_text((ROOT / "scenes" / f"{name}.toml").read_text())
-    return path
-
-
-def edit_colour(path: Path) -> None:
-    text = path.read_text()
-    assert "color_a = [0.9, 0.9, 0.9]" in text
-    path.write_text(text.replace("color_a = [0.9, 0.9, 0.9]", "color_a = [0.9, 0.1, 0.9]"))
-
-
-def env_with(tmp_path: Path, **extra) -> dict:
-    return dict(os.environ, SAMPLING_LAB_CACHE=str(tmp_path / "cache"), **extra)
-
-
-def one_error_line(done, *needles):
-    lines = done.stderr.strip().splitlines()
-    assert done.returncode == 2, (done.returncode, done.stderr)
-    assert len(lines) == 1 and "Traceback" not in done.stderr, done.stderr
-    for needle in needles:
-        assert needle in lines[0], (needle, lines[0])
-    return lines[0]
-
-
-def wait_for(path: Path, proc, timeout: float = 60.0) -> None:
-    deadline = time.time() + timeout
-    while not path.exists() and time.time() < deadline and proc.poll() is None:
-        time.sleep(0.01)
-    assert path.exists(), "no checkpoint appeared"
+from run_helpers import COMPARE, RENDER, edit_colour, env_with, one_error_line, scene_copy, wait_for
 
 
 def exr_pixels(path: Path) -> np.ndarray:
@@ -57,6 +22,29 @@ def exr_pixels(path: Path) -> np.ndarray:
 
     with OpenEXR.File(str(path)) as f:
         return f.channels()["RGB"].pixels.copy()
+
+
+# --- 14.2 checkpoints on time, checked, bit-identical ---------------------------------------
+
+class SlowTwin:
+    """A twin whose passes take 20 ms each and that would batch 10 000 passes at once."""
+
+    def __init__(self, spec):
+        from addon.core.scenes.twins import TwinEvaluator
+
+        self.inner = TwinEvaluator(spec)
+        self.width, self.height, self.kind = spec.width, spec.height, "twin"
+        self.timing = {}
+
+    def passes_per_batch(self):
+        return 10_000
+
+    def render_passes(self, offsets, frame=None, subframe=0.0):
+        time.sleep(0.02 * len(offsets))
+        return self.inner.render_passes(offsets, frame, subframe)
+
+    def render_shared(self, offset, frame=None, subframe=0.0):
+        return self.inner.render_shared(offset, frame, subframe)
 
 
 # --- 14.1 a run knows its inputs -------------------------------------------------------------
@@ -135,29 +123,6 @@ def test_run_json_and_exr_header_carry_the_identity(tmp_path):
     _, header = read_exr(out / "image.exr")
     assert json.loads(header["sampling_lab_identity"]) == identity
     assert not (out / "checkpoint.npz").exists()
-
-
-# --- 14.2 checkpoints on time, checked, bit-identical ---------------------------------------
-
-class SlowTwin:
-    """A twin whose passes take 20 ms each and that would batch 10 000 passes at once."""
-
-    def __init__(self, spec):
-        from addon.core.scenes.twins import TwinEvaluator
-
-        self.inner = TwinEvaluator(spec)
-        self.width, self.height, self.kind = spec.width, spec.height, "twin"
-        self.timing = {}
-
-    def passes_per_batch(self):
-        return 10_000
-
-    def render_passes(self, offsets, frame=None, subframe=0.0):
-        time.sleep(0.02 * len(offsets))
-        return self.inner.render_passes(offsets, frame, subframe)
-
-    def render_shared(self, offset, frame=None, subframe=0.0):
-        return self.inner.render_shared(offset, frame, subframe)
 
 
 def test_checkpoints_fall_due_every_interval_whatever_the_batch_size(tmp_path, monkeypatch):
@@ -305,145 +270,3 @@ def test_ctrl_c_keeps_what_the_message_says(tmp_path):
     full = tmp_path / "full"
     subprocess.run([sys.executable, RENDER, *common, "--out", str(full)], check=True, env=env)
     assert np.array_equal(exr_pixels(full / "image.exr"), exr_pixels(out / "image.exr"))
-
-
-# --- 14.3 one writer per --out ----------------------------------------------------------------
-
-def test_a_second_writer_into_the_same_out_is_refused(tmp_path):
-    from addon.core.render.exr_io import read_exr
-
-    out = tmp_path / "shared"
-    env = env_with(tmp_path, SAMPLING_LAB_CHECKPOINT_SECONDS="0.1")
-    first = subprocess.Popen([sys.executable, RENDER, "--scene", "edge", "--method", "sobol", "--spp", "512",
-                              "--resolution", "96x64", "--filter", "gaussian", "--evaluator", "twin", "--quiet",
-                              "--out", str(out)], env=env)
-    wait_for(out / "checkpoint.npz", first)
-    for script, extra in ((RENDER, ["--scene", "edge", "--method", "halton", "--spp", "4"]),
-                          (COMPARE, ["--scene", "edge", "--methods", "halton", "--spp", "4", "--no-board"])):
-        second = subprocess.run([sys.executable, script, *extra, "--evaluator", "twin", "--resolution", "16x12",
-                                 "--quiet", "--out", str(out)], capture_output=True, text=True, env=env)
-        one_error_line(second, "is in use by another run", str(out))
-    assert first.wait(timeout=120) == 0
-    record = json.loads((out / "run.json").read_text())
-    _, header = read_exr(out / "image.exr")
-    assert json.loads(header["sampling_lab_identity"]) == record["identity"]
-    assert record["identity"]["spec"]["spp"] == 512 and not (out / "board.json").exists()
-
-
-# --- 13.1 one reference_for ---------------------------------------------------------------------
-
-@pytest.mark.slow
-def test_editing_a_scene_changes_the_reference_every_entry_point_uses(tmp_path, monkeypatch):
-    """reference.py, compare.py, the study and bench_adaptive all ask reference_for; after an edit of
-    the scene file each gets a new, freshly made reference (twin: a cached jitter render)."""
-    from addon.blender.reference import reference_for
-    from addon.blender.study_point import study_reference
-    from addon.core.scenes.scene_spec import load_scene
-    from addon.core.scenes.twins import TwinEvaluator
-
-    scene = scene_copy(tmp_path)
-    env = env_with(tmp_path)
-    monkeypatch.setenv("SAMPLING_LAB_CACHE", env["SAMPLING_LAB_CACHE"])
-
-    def keys():
-        ref = json.loads(subprocess.run([sys.executable, REFERENCE, "--scene", str(scene), "--evaluator", "twin",
-                                         "--spp", "16", "--resolution", "24x16", "--out", str(tmp_path / "r.exr")],
-                                        capture_output=True, text=True, check=True, env=env).stdout)
-        cmp_out = tmp_path / f"cmp_{ref['key']}"
-        subprocess.run([sys.executable, COMPARE, "--scene", str(scene), "--methods", "halton", "--spp", "4",
-                        "--reference-spp", "16", "--resolution", "24x16", "--evaluator", "twin", "--no-board",
-                        "--quiet", "--out", str(cmp_out)], check=True, env=env)
-        cmp = json.loads((cmp_out / "reference.json").read_text())
-        spec = load_scene(str(scene))
-        spec.resolution = (24, 16)
-        ev = TwinEvaluator(spec)
-        image, how = reference_for(spec, ev, spp=16)
-        study = study_reference(spec, ev)  # the study's default spp (4096) through the same function
-        return ref, cmp, how, image, study
-
-    ref1, cmp1, how1, image1, study1 = keys()
-    assert ref1["key"] == cmp1["key"] == how1["key"] and cmp1["cached"] is True
-    edit_colour(scene)
-    ref2, cmp2, how2, image2, study2 = keys()
-    assert ref2["key"] == cmp2["key"] == how2["key"] != ref1["key"]
-    assert ref2["cached"] is False and not np.array_equal(image1, image2) and not np.array_equal(study1, study2)
-
-
-@pytest.mark.blender
-def test_cycles_reference_key_follows_the_scene_file(tmp_path):
-    scene = scene_copy(tmp_path)
-    env = env_with(tmp_path)
-    args = [sys.executable, REFERENCE, "--scene", str(scene), "--spp", "4", "--resolution", "16x12",
-            "--out", str(tmp_path / "ref.exr")]
-    first = json.loads(subprocess.run(args, capture_output=True, text=True, check=True, env=env).stdout)
-    again = json.loads(subprocess.run(args, capture_output=True, text=True, check=True, env=env).stdout)
-    edit_colour(scene)
-    edited = json.loads(subprocess.run(args, capture_output=True, text=True, check=True, env=env).stdout)
-    assert again["cached"] is True and again["key"] == first["key"]
-    assert edited["cached"] is False and edited["key"] != first["key"]
-    assert first["identity"]["blender"] and first["identity"]["evaluator"] == "cycles"
-
-
-def test_cache_problems_cost_a_recomputation_never_the_run(tmp_path):
-    env = env_with(tmp_path)
-    args = [sys.executable, REFERENCE, "--scene", "checkerboard", "--evaluator", "twin", "--spp", "4",
-            "--resolution", "16x12", "--out", str(tmp_path / "ref.exr")]
-    first = json.loads(subprocess.run(args, capture_output=True, text=True, check=True, env=env).stdout)
-    entry = Path(env["SAMPLING_LAB_CACHE"]) / "reference" / f"{first['key']}.exr"
-    assert entry.is_file()
-    entry.write_bytes(b"not an exr at all")  # a corrupt entry: recomputed and replaced
-    second = json.loads(subprocess.run(args, capture_output=True, text=True, check=True, env=env).stdout)
-    assert second["cached"] is False and second["key"] == first["key"]
-    third = json.loads(subprocess.run(args, capture_output=True, text=True, check=True, env=env).stdout)
-    assert third["cached"] is True
-    blocker = tmp_path / "cache_is_a_file"
-    blocker.write_text("")
-    for cache in (blocker, Path("/proc/sampling_lab_cache")):  # a file, an unwritable place
-        done = subprocess.run(args, capture_output=True, text=True, env=dict(env, SAMPLING_LAB_CACHE=str(cache)))
-        assert done.returncode == 0 and done.stderr == "", done.stderr
-        assert json.loads(done.stdout)["cached"] is False
-
-
-@pytest.mark.slow
-def test_study_rerun_recomputes_points_of_an_edited_scene(tmp_path):
-    scene = scene_copy(tmp_path)
-    out = tmp_path / "study"
-    args = [sys.executable, str(ROOT / "scripts" / "study.py"), "--scenes", str(scene), "--methods", "random",
-            "--spp", "1,4", "--seeds", "1", "--resolution", "16x12", "--out", str(out)]
-    env = env_with(tmp_path)
-    subprocess.run(args, check=True, capture_output=True, env=env)
-    again = subprocess.run(args, check=True, capture_output=True, text=True, env=env)
-    assert "2 already done, 0 to run" in again.stderr
-    edit_colour(scene)
-    edited = subprocess.run(args, check=True, capture_output=True, text=True, env=env)
-    assert "0 already done, 2 to run" in edited.stderr
-
-
-@pytest.mark.slow
-def test_points_made_with_another_stream_of_a_method_are_never_reused(tmp_path):
-    """Best candidate's candidate stream changed (stream 2): study points and run identities carry
-    the stream; points recorded without it (stream 1) or with another are run again."""
-    from addon.core.render.render_job import RenderSpec, run_identity
-    from addon.core.samplers.registry import METHODS
-    from addon.core.scenes.scene_spec import load_scene
-    from addon.core.scenes.twins import TwinEvaluator
-
-    assert METHODS["best_candidate"].stream == 2 and METHODS["jitter"].stream == 1
-    twin = TwinEvaluator(load_scene("checkerboard"))
-    for method, stream in (("best_candidate", 2), ("jitter", 1)):
-        spec = RenderSpec(scene="checkerboard", method=method, spp=4, seed=0, width=8, height=6)
-        assert run_identity(spec, twin)["stream"] == stream
-    out = tmp_path / "study"
-    args = [sys.executable, str(ROOT / "scripts" / "study.py"), "--scenes", "checkerboard",
-            "--methods", "best_candidate,jitter", "--spp", "4", "--seeds", "1", "--resolution", "16x12",
-            "--out", str(out)]
-    env = env_with(tmp_path)
-    subprocess.run(args, check=True, capture_output=True, env=env)
-    store = out / "points.jsonl"
-    records = [json.loads(line) for line in store.read_text().splitlines()]
-    assert {r["method"]: r["stream"] for r in records} == {"best_candidate": 2, "jitter": 1}
-    for r in records:
-        r.pop("stream")  # as a point of an older version recorded it
-    store.write_text("".join(json.dumps(r) + "\n" for r in records))
-    again = subprocess.run(args, check=True, capture_output=True, text=True, env=env)
-    assert "1 already done, 1 to run" in again.stderr  # jitter's stream is still 1: reused
