@@ -5,6 +5,23 @@ import pytest
 
 from addon.core.measures.analysis import error_spectrum
 
+
+# -- error spectrum ---------------------------------------------------------------------------------
+def test_error_spectrum_white_and_blue_and_bad_input():
+    rng = np.random.default_rng(0)
+    white = error_spectrum(rng.normal(size=(128, 128)))
+    assert abs(white["blueness"] - 1) < 0.05 and abs(white["white_low_fraction"] - np.pi * 0.25**2) < 0.01
+    flat = np.array(white["radial_power"])
+    assert abs(flat[4:32].mean() - 1) < 0.1 and abs(flat[32:].mean() - 1) < 0.1  # flat at the variance
+    noise = rng.normal(size=(128, 128))
+    blue = noise - 0.25 * (np.roll(noise, 1, 0) + np.roll(noise, -1, 0) + np.roll(noise, 1, 1) + np.roll(noise, -1, 1))
+    assert error_spectrum(blue)["blueness"] < 0.5
+    with pytest.raises(ValueError, match="error: expected"):
+        error_spectrum(np.zeros(5))
+    with pytest.raises(ValueError, match="low: a frequency"):
+        error_spectrum(np.zeros((4, 4)), low=0.9)
+
+
 SMOOTH_ZONE_PLATE = """kind = "zone_plate"
 title = "Zone plate below Nyquist"
 resolution = [64, 64]
@@ -33,22 +50,6 @@ def twin_errors(scene_file, method, mode, spp, seeds):
         ref = ev.box_integral()
         return [finish(run_render(RenderSpec(scene=str(scene_file), method=method, spp=spp, mode=mode, seed=s,
                                              width=spec.width, height=spec.height), ev)).image - ref for s in seeds]
-
-
-# -- error spectrum ---------------------------------------------------------------------------------
-def test_error_spectrum_white_and_blue_and_bad_input():
-    rng = np.random.default_rng(0)
-    white = error_spectrum(rng.normal(size=(128, 128)))
-    assert abs(white["blueness"] - 1) < 0.05 and abs(white["white_low_fraction"] - np.pi * 0.25**2) < 0.01
-    flat = np.array(white["radial_power"])
-    assert abs(flat[4:32].mean() - 1) < 0.1 and abs(flat[32:].mean() - 1) < 0.1  # flat at the variance
-    noise = rng.normal(size=(128, 128))
-    blue = noise - 0.25 * (np.roll(noise, 1, 0) + np.roll(noise, -1, 0) + np.roll(noise, 1, 1) + np.roll(noise, -1, 1))
-    assert error_spectrum(blue)["blueness"] < 0.5
-    with pytest.raises(ValueError, match="error: expected"):
-        error_spectrum(np.zeros(5))
-    with pytest.raises(ValueError, match="low: a frequency"):
-        error_spectrum(np.zeros((4, 4)), low=0.9)
 
 
 def test_random_error_is_white_and_zsobol_error_is_blue(tmp_path):

@@ -24,29 +24,6 @@ def exr_pixels(path: Path) -> np.ndarray:
         return f.channels()["RGB"].pixels.copy()
 
 
-# --- 14.2 checkpoints on time, checked, bit-identical ---------------------------------------
-
-class SlowTwin:
-    """A twin whose passes take 20 ms each and that would batch 10 000 passes at once."""
-
-    def __init__(self, spec):
-        from addon.core.scenes.twins import TwinEvaluator
-
-        self.inner = TwinEvaluator(spec)
-        self.width, self.height, self.kind = spec.width, spec.height, "twin"
-        self.timing = {}
-
-    def passes_per_batch(self):
-        return 10_000
-
-    def render_passes(self, offsets, frame=None, subframe=0.0):
-        time.sleep(0.02 * len(offsets))
-        return self.inner.render_passes(offsets, frame, subframe)
-
-    def render_shared(self, offset, frame=None, subframe=0.0):
-        return self.inner.render_shared(offset, frame, subframe)
-
-
 # --- 14.1 a run knows its inputs -------------------------------------------------------------
 
 def test_resume_after_scene_edit_refuses(tmp_path):
@@ -123,6 +100,29 @@ def test_run_json_and_exr_header_carry_the_identity(tmp_path):
     _, header = read_exr(out / "image.exr")
     assert json.loads(header["sampling_lab_identity"]) == identity
     assert not (out / "checkpoint.npz").exists()
+
+
+# --- 14.2 checkpoints on time, checked, bit-identical ---------------------------------------
+
+class SlowTwin:
+    """A twin whose passes take 20 ms each and that would batch 10 000 passes at once."""
+
+    def __init__(self, spec):
+        from addon.core.scenes.twins import TwinEvaluator
+
+        self.inner = TwinEvaluator(spec)
+        self.width, self.height, self.kind = spec.width, spec.height, "twin"
+        self.timing = {}
+
+    def passes_per_batch(self):
+        return 10_000
+
+    def render_passes(self, offsets, frame=None, subframe=0.0):
+        time.sleep(0.02 * len(offsets))
+        return self.inner.render_passes(offsets, frame, subframe)
+
+    def render_shared(self, offset, frame=None, subframe=0.0):
+        return self.inner.render_shared(offset, frame, subframe)
 
 
 def test_checkpoints_fall_due_every_interval_whatever_the_batch_size(tmp_path, monkeypatch):

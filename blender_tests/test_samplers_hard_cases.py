@@ -10,6 +10,13 @@ from addon.core.samplers.radical_inverse import radical_inverse
 from addon.core.samplers.registry import generate
 
 
+def test_radical_inverse_near_2_32_and_2_53_is_below_one():
+    for n in (2**32 - 1, 2**32, 2**53 - 1, 2**53, 2**60):
+        for base in (2, 3, 29):
+            v = radical_inverse(base, np.array([n], dtype=np.uint64))[0]
+            assert 0.0 <= v < 1.0
+
+
 class EdgeRng:
     """A generator whose uniforms are all the largest double below 1."""
 
@@ -18,13 +25,6 @@ class EdgeRng:
 
     def permutation(self, n):
         return np.arange(n)
-
-
-def test_radical_inverse_near_2_32_and_2_53_is_below_one():
-    for n in (2**32 - 1, 2**32, 2**53 - 1, 2**53, 2**60):
-        for base in (2, 3, 29):
-            v = radical_inverse(base, np.array([n], dtype=np.uint64))[0]
-            assert 0.0 <= v < 1.0
 
 
 def test_last_stratum_with_u_next_to_one_never_reaches_one():

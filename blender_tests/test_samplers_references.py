@@ -147,6 +147,46 @@ AUDITED = {"regular", "random", "jitter", "semijitter", "nrooks", "hammersley", 
            "fibonacci", "korobov", "lattice", "kronecker", "cmj", "oa_bose", "oa_bush", "faure"}
 
 
+def test_every_registered_method_has_an_audit():
+    assert set(METHODS) <= AUDITED, f"no audit for {sorted(set(METHODS) - AUDITED)}"
+
+
+# ---------------------------------------------------------------- strata
+
+@AUDIT
+@given(k=st.integers(1, 9), dim=st.integers(1, 3), seed=seeds)
+def test_regular_jitter_one_point_per_stratum(k, dim, seed):
+    n = k**dim
+    reg = generate("regular", n, dim=dim, seed=seed)
+    centres = sorted(tuple(Fraction(2 * c + 1, 2 * k) for c in cell) for cell in np.ndindex(*(k,) * dim))
+    assert sorted(tuple(Fraction(v).limit_denominator(10**6) for v in p) for p in reg) == centres
+    jit = generate("jitter", n, dim=dim, seed=seed)
+    cells = {tuple(math.floor(v * k) for v in p) for p in jit}
+    assert cells == set(np.ndindex(*(k,) * dim))
+
+
+@AUDIT
+@given(k=st.integers(1, 9), dim=st.integers(1, 3), amplitude=st.floats(0.0, 1.0), seed=seeds)
+def test_semijitter_inside_the_centred_sub_box_of_its_stratum(k, dim, amplitude, seed):
+    pts = generate("semijitter", k**dim, dim=dim, seed=seed, amplitude=amplitude)
+    seen = set()
+    for p in pts:
+        cell = tuple(math.floor(v * k) for v in p)
+        seen.add(cell)
+        for v, c in zip(p, cell):
+            local = v * k - c  # position inside the stratum, [0, 1)
+            assert abs(local - 0.5) <= amplitude / 2 + 1e-9
+    assert len(seen) == k**dim
+
+
+@AUDIT
+@given(n=st.integers(1, 300), dim=st.integers(1, 6), seed=seeds)
+def test_nrooks_one_point_in_every_row_of_every_axis(n, dim, seed):
+    pts = generate("nrooks", n, dim=dim, seed=seed)
+    for axis in range(dim):
+        assert sorted(math.floor(v * n) for v in pts[:, axis]) == list(range(n))
+
+
 # ---------------------------------------------------------------- (0,m,2)-nets and radical inverses
 
 def is_base2_net(points: np.ndarray, m: int) -> bool:
@@ -157,6 +197,31 @@ def is_base2_net(points: np.ndarray, m: int) -> bool:
         if len(boxes) != 2**m:
             return False
     return True
+
+
+@AUDIT
+@given(m=st.integers(0, 9), seed=seeds)
+def test_hammersley_lp_sobol_are_0m2_nets_in_base_2(m, seed):
+    n = 2**m
+    assert is_base2_net(generate("hammersley", n), m)
+    assert is_base2_net(generate("hammersley", n, scramble=True, seed=seed), m)
+    assert is_base2_net(generate("lp", n), m)
+    assert is_base2_net(generate("sobol", n, seed=seed), m)
+
+
+@AUDIT
+@given(m=st.integers(0, 8), seed=seeds, shuffle=st.booleans())
+def test_progressive_nets_every_power_of_two_prefix(m, seed, shuffle):
+    """pmj02, pmj02bn and Owen-scrambled Sobol': every prefix of 2^j points (j <= m) is a (0,j,2)-net;
+    for pmj02 and pmj02bn (digit by digit, Helmer et al. 2021) every aligned block of 2^j points too."""
+    owen = generate("sobol_owen", 2**m, seed=seed, shuffle=shuffle)
+    for j in range(m + 1):
+        assert is_base2_net(owen[: 2**j], j), ("sobol_owen", j)
+    for name in ("pmj02", "pmj02bn"):
+        pmj = generate(name, 2**m, seed=seed)
+        for j in range(m + 1):
+            for start in range(0, 2**m, 2**j):
+                assert is_base2_net(pmj[start:start + 2**j], j), (name, j, start)
 
 
 # ---------------------------------------------------------------- progressive multi-jittered (0,2)
@@ -205,6 +270,14 @@ def pmj02_reference(total: int, seed: int, candidates: int) -> np.ndarray:
     return np.array(pts, dtype=np.float64) * scale
 
 
+@settings(AUDIT, max_examples=6)
+@given(n=st.integers(1, 256), seed=seeds)
+def test_pmj02_and_pmj02bn_are_the_naive_construction(n, seed):
+    total = 1 << max(0, (n - 1).bit_length())
+    assert np.array_equal(generate("pmj02", n, seed=seed), pmj02_reference(total, seed, 1)[:n])
+    assert np.array_equal(generate("pmj02bn", n, seed=seed), pmj02_reference(total, seed, 10)[:n])
+
+
 def is_multi_jittered(points: np.ndarray) -> bool:
     """Chiu, Shirley & Wang 1994: N = K^2 points, one in each cell of the K x K grid and one in each
     of the N columns and N rows."""
@@ -214,113 +287,6 @@ def is_multi_jittered(points: np.ndarray) -> bool:
     columns = {math.floor(Fraction(x) * n) for x in points[:, 0]}
     rows = {math.floor(Fraction(y) * n) for y in points[:, 1]}
     return len(cells) == len(columns) == len(rows) == n
-
-
-def torus_nearest(points: np.ndarray) -> np.ndarray:
-    """Every point's distance to its nearest other point on the unit torus, brute force."""
-    d = np.abs(points[:, None, :] - points[None, :, :])
-    d = np.minimum(d, 1.0 - d)
-    d2 = (d * d).sum(axis=2)
-    np.fill_diagonal(d2, np.inf)
-    return np.sqrt(d2.min(axis=1))
-
-
-# ---------------------------------------------------------------- best candidate
-
-def mitchell_naive(n: int, seed: int, quality: int, toroidal: bool) -> np.ndarray:
-    """Mitchell 1991: sample k+1 is, of k*q uniform candidates, the one farthest from its nearest
-    predecessor (first on ties). Stream: the first sample, then k*q candidates per step."""
-    rng = np.random.default_rng(seed)
-    pts = [rng.random(2)]
-    for k in range(1, n):
-        cand = rng.random((k * quality, 2))
-        d = np.abs(cand[:, None, :] - np.array(pts)[None, :, :])
-        if toroidal:
-            d = np.minimum(d, 1.0 - d)
-        nearest = (d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]).min(axis=1)
-        pts.append(cand[int(np.argmax(nearest))])
-    return np.array(pts)
-
-
-def naive_winner(candidates: np.ndarray, points: np.ndarray, toroidal: bool) -> int:
-    """Mitchell's rule on one step: the candidate farthest from its nearest sample (first on ties)."""
-    d = np.abs(candidates[:, None, :] - points[None, :, :])
-    if toroidal:
-        d = np.minimum(d, 1.0 - d)
-    return int(np.argmax((d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]).min(axis=1)))
-
-
-def test_every_registered_method_has_an_audit():
-    assert set(METHODS) <= AUDITED, f"no audit for {sorted(set(METHODS) - AUDITED)}"
-
-
-# ---------------------------------------------------------------- strata
-
-@AUDIT
-@given(k=st.integers(1, 9), dim=st.integers(1, 3), seed=seeds)
-def test_regular_jitter_one_point_per_stratum(k, dim, seed):
-    n = k**dim
-    reg = generate("regular", n, dim=dim, seed=seed)
-    centres = sorted(tuple(Fraction(2 * c + 1, 2 * k) for c in cell) for cell in np.ndindex(*(k,) * dim))
-    assert sorted(tuple(Fraction(v).limit_denominator(10**6) for v in p) for p in reg) == centres
-    jit = generate("jitter", n, dim=dim, seed=seed)
-    cells = {tuple(math.floor(v * k) for v in p) for p in jit}
-    assert cells == set(np.ndindex(*(k,) * dim))
-
-
-@AUDIT
-@given(k=st.integers(1, 9), dim=st.integers(1, 3), amplitude=st.floats(0.0, 1.0), seed=seeds)
-def test_semijitter_inside_the_centred_sub_box_of_its_stratum(k, dim, amplitude, seed):
-    pts = generate("semijitter", k**dim, dim=dim, seed=seed, amplitude=amplitude)
-    seen = set()
-    for p in pts:
-        cell = tuple(math.floor(v * k) for v in p)
-        seen.add(cell)
-        for v, c in zip(p, cell):
-            local = v * k - c  # position inside the stratum, [0, 1)
-            assert abs(local - 0.5) <= amplitude / 2 + 1e-9
-    assert len(seen) == k**dim
-
-
-@AUDIT
-@given(n=st.integers(1, 300), dim=st.integers(1, 6), seed=seeds)
-def test_nrooks_one_point_in_every_row_of_every_axis(n, dim, seed):
-    pts = generate("nrooks", n, dim=dim, seed=seed)
-    for axis in range(dim):
-        assert sorted(math.floor(v * n) for v in pts[:, axis]) == list(range(n))
-
-
-@AUDIT
-@given(m=st.integers(0, 9), seed=seeds)
-def test_hammersley_lp_sobol_are_0m2_nets_in_base_2(m, seed):
-    n = 2**m
-    assert is_base2_net(generate("hammersley", n), m)
-    assert is_base2_net(generate("hammersley", n, scramble=True, seed=seed), m)
-    assert is_base2_net(generate("lp", n), m)
-    assert is_base2_net(generate("sobol", n, seed=seed), m)
-
-
-@AUDIT
-@given(m=st.integers(0, 8), seed=seeds, shuffle=st.booleans())
-def test_progressive_nets_every_power_of_two_prefix(m, seed, shuffle):
-    """pmj02, pmj02bn and Owen-scrambled Sobol': every prefix of 2^j points (j <= m) is a (0,j,2)-net;
-    for pmj02 and pmj02bn (digit by digit, Helmer et al. 2021) every aligned block of 2^j points too."""
-    owen = generate("sobol_owen", 2**m, seed=seed, shuffle=shuffle)
-    for j in range(m + 1):
-        assert is_base2_net(owen[: 2**j], j), ("sobol_owen", j)
-    for name in ("pmj02", "pmj02bn"):
-        pmj = generate(name, 2**m, seed=seed)
-        for j in range(m + 1):
-            for start in range(0, 2**m, 2**j):
-                assert is_base2_net(pmj[start:start + 2**j], j), (name, j, start)
-
-
-@settings(AUDIT, max_examples=6)
-@given(n=st.integers(1, 256), seed=seeds)
-def test_pmj02_and_pmj02bn_are_the_naive_construction(n, seed):
-    total = 1 << max(0, (n - 1).bit_length())
-    assert np.array_equal(generate("pmj02", n, seed=seed), pmj02_reference(total, seed, 1)[:n])
-    assert np.array_equal(generate("pmj02bn", n, seed=seed), pmj02_reference(total, seed, 10)[:n])
 
 
 @AUDIT
@@ -347,6 +313,15 @@ def test_pmj02_every_point_is_uniform_over_the_square():
     for i in (0, 1, 2, 5, 37, 63):
         cells = np.floor(many[:, i] * 8).astype(int)
         assert chisquare(np.bincount(cells[:, 0] * 8 + cells[:, 1], minlength=64)).pvalue > 1e-4, i
+
+
+def torus_nearest(points: np.ndarray) -> np.ndarray:
+    """Every point's distance to its nearest other point on the unit torus, brute force."""
+    d = np.abs(points[:, None, :] - points[None, :, :])
+    d = np.minimum(d, 1.0 - d)
+    d2 = (d * d).sum(axis=2)
+    np.fill_diagonal(d2, np.inf)
+    return np.sqrt(d2.min(axis=1))
 
 
 def test_pmj02bn_is_bluer_than_pmj02():
@@ -468,6 +443,23 @@ def test_poisson_n_point_pixel_patterns_have_no_lattice_spike():
     assert ours_ratio < max(2.0, 1.3 * ref_ratio), (ours_ratio, ref_ratio)
 
 
+# ---------------------------------------------------------------- best candidate
+
+def mitchell_naive(n: int, seed: int, quality: int, toroidal: bool) -> np.ndarray:
+    """Mitchell 1991: sample k+1 is, of k*q uniform candidates, the one farthest from its nearest
+    predecessor (first on ties). Stream: the first sample, then k*q candidates per step."""
+    rng = np.random.default_rng(seed)
+    pts = [rng.random(2)]
+    for k in range(1, n):
+        cand = rng.random((k * quality, 2))
+        d = np.abs(cand[:, None, :] - np.array(pts)[None, :, :])
+        if toroidal:
+            d = np.minimum(d, 1.0 - d)
+        nearest = (d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]).min(axis=1)
+        pts.append(cand[int(np.argmax(nearest))])
+    return np.array(pts)
+
+
 @settings(AUDIT, max_examples=8)
 @given(n=st.integers(1, 160), quality=st.integers(1, 12), toroidal=st.booleans(), seed=seeds)
 def test_best_candidate_is_mitchell_naive_search(n, quality, toroidal, seed):
@@ -479,6 +471,14 @@ def test_best_candidate_table_starts_as_mitchell_naive_search():
     """The steps with fewer than 2048 candidates (the first 204 at q = 10) draw all of them."""
     got = generate("best_candidate", 300, seed=0)  # served from a table (shipped or cached)
     assert np.array_equal(got[:205], mitchell_naive(205, 0, 10, True))
+
+
+def naive_winner(candidates: np.ndarray, points: np.ndarray, toroidal: bool) -> int:
+    """Mitchell's rule on one step: the candidate farthest from its nearest sample (first on ties)."""
+    d = np.abs(candidates[:, None, :] - points[None, :, :])
+    if toroidal:
+        d = np.minimum(d, 1.0 - d)
+    return int(np.argmax((d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]).min(axis=1)))
 
 
 @pytest.mark.slow

@@ -51,6 +51,21 @@ def assert_lattice(points: np.ndarray, n: int, z) -> None:
     assert points.tolist() == want
 
 
+@AUDIT
+@given(k=st.integers(0, 14))
+def test_fibonacci_lattice_is_i_times_1_fk1_over_fk(k):
+    fib = fibonacci_list(10**4)
+    n, previous = fib[k], ([1] + fib)[k]
+    assert_lattice(generate("fibonacci", n), n, (1, previous))
+
+
+@AUDIT
+@given(n=st.integers(2, 300), dim=st.integers(1, 10), data=st.data())
+def test_korobov_lattice_given_a(n, dim, data):
+    a = data.draw(st.integers(1, n - 1))
+    assert_lattice(generate("korobov", n, dim=dim, a=a), n, [pow(a, j, n) for j in range(dim)])
+
+
 def p2_exact(n: int, z) -> float:
     """P_2 = -1 + 1/n sum_i prod_j (1 + 2 pi^2 B_2({i z_j / n})), B_2(x) = x^2 - x + 1/6, term by term."""
     total = 0.0
@@ -63,7 +78,37 @@ def p2_exact(n: int, z) -> float:
     return total / n - 1
 
 
+@settings(AUDIT, max_examples=6)
+@given(n=st.integers(3, 80), dim=st.integers(2, 4))
+def test_korobov_searched_a_has_the_least_p2(n, dim):
+    from addon.core.samplers.lattice import best_korobov
+
+    a = best_korobov(n, dim)
+    scores = {b: p2_exact(n, [pow(b, j, n) for j in range(dim)]) for b in range(1, n) if math.gcd(b, n) == 1}
+    assert scores[a] <= min(scores.values()) * (1 + 1e-9)
+    assert_lattice(generate("korobov", n, dim=dim), n, [pow(a, j, n) for j in range(dim)])
+
+
 CKN_PUBLISHED = (1, 182667, 469891, 498753, 110745, 446247, 250185, 118627, 245333, 283199)  # CKN 2006, exod2 m20
+
+
+@AUDIT
+@given(m=st.integers(0, 11), dim=st.integers(1, 10))
+def test_lattice_sequence_prefixes_are_lattices_in_radical_inverse_order(m, dim):
+    n = 2**m
+    pts = generate("lattice", n, dim=dim)
+    for i in range(n):
+        phi = Fraction(int(f"{i:020b}"[::-1], 2), 2**20)  # van der Corput, 20 bits
+        assert pts[i].tolist() == [float(phi * z % 1) for z in CKN_PUBLISHED[:dim]]
+    rows = sorted(map(tuple, pts.tolist()))
+    assert rows == sorted(tuple(float(Fraction(j * z % n, n)) for z in CKN_PUBLISHED[:dim]) for j in range(n))
+
+
+def test_lattice_sequence_matches_qmcpys_documented_points():
+    """qmcpy's Lattice docstring, generating_vector mps.exod2_base2_m20_CKN, randomize=False, 8 points in 3-D."""
+    want = [[0, 0, 0], [.5, .5, .5], [.25, .75, .75], [.75, .25, .25], [.125, .375, .375], [.625, .875, .875],
+            [.375, .125, .125], [.875, .625, .625]]
+    assert generate("lattice", 8, dim=3).tolist() == want
 
 
 # ---------------------------------------------------------------- Kronecker
@@ -75,6 +120,25 @@ def rd_phi(dim: int) -> Fraction:
         mid = (lo + hi) / 2
         lo, hi = (mid, hi) if mid ** (dim + 1) - mid - 1 < 0 else (lo, mid)
     return (lo + hi) / 2
+
+
+@AUDIT
+@given(n=st.integers(1, 3000), dim=st.integers(1, 10))
+def test_kronecker_is_i_alpha_mod_1_to_the_last_ulp(n, dim):
+    phi = rd_phi(dim)
+    alphas = [Fraction(float(1 / phi**j)) for j in range(1, dim + 1)]  # the float64 alpha, exactly
+    pts = generate("kronecker", n, dim=dim)
+    for i in list(range(min(n, 40))) + list(range(max(0, n - 40), n)):
+        assert pts[i].tolist() == [min(float(i * a % 1), ONE_MINUS_EPSILON) for a in alphas]  # generate's clamp
+
+
+def test_kronecker_large_indices_exact():
+    from addon.core.samplers.lattice import fractional_multiples, rd_alpha
+
+    for dim, start in ((2, 2**26), (3, 2**40 + 7), (10, 2**63 - 9)):
+        alpha = rd_alpha(dim)[-1]
+        got = fractional_multiples(8, alpha, start)
+        assert got.tolist() == [float(i * Fraction(alpha) % 1) for i in range(start, start + 8)]
 
 
 # ---------------------------------------------------------------- correlated multi-jittered (Kensler 2013)
@@ -134,6 +198,28 @@ def k_cmj(s: int, big_n: int, p: int) -> tuple[float, float]:
     return (sx + (sy + jx) / n) / m, (s + jy) / big_n
 
 
+@AUDIT
+@given(n=st.integers(1, 200), seed=seeds)
+def test_cmj_is_the_papers_code_bit_for_bit(n, seed):
+    from addon.core.samplers.owen import seeds_from
+
+    p = int(seeds_from(np.random.default_rng(seed), 1)[0])
+    got = generate("cmj", n, seed=seed)
+    assert got.tolist() == [list(k_cmj(s, n, p)) for s in range(n)]
+
+
+@AUDIT
+@given(m=st.integers(1, 24), extra=st.integers(0, 2), seed=seeds)
+def test_cmj_is_jittered_and_n_rooks(m, extra, seed):
+    n = m + extra  # N = m n with m = isqrt(N): the paper's grid
+    big_n = m * n
+    pts = generate("cmj", big_n, seed=seed)
+    assert {(math.floor(Fraction(x) * m), math.floor(Fraction(y) * n)) for x, y in pts} == set(
+        itertools.product(range(m), range(n)))
+    for axis in range(2):
+        assert sorted(math.floor(Fraction(v) * big_n) for v in pts[:, axis]) == list(range(big_n))
+
+
 # ---------------------------------------------------------------- orthogonal arrays
 
 def assert_strength(pts: np.ndarray, p: int, t: int) -> None:
@@ -148,6 +234,33 @@ def assert_strength(pts: np.ndarray, p: int, t: int) -> None:
         assert len(counts) == p**strength and set(counts.values()) == {n // p**strength}, cols
     for j in range(dim):
         assert sorted(math.floor(Fraction(v) * n) for v in pts[:, j]) == list(range(n))
+
+
+@AUDIT
+@given(p=st.sampled_from(PRIMES[:6]), data=st.data(), jitter=st.booleans(), seed=seeds)
+def test_bose_stratifies_every_2d_projection(p, data, jitter, seed):
+    dim = data.draw(st.integers(1, min(10, p + 1)))
+    assert_strength(generate("oa_bose", p * p, dim=dim, seed=seed, jitter=jitter), p, 2)
+
+
+@AUDIT
+@given(p=st.sampled_from(PRIMES[:5]), t=st.integers(2, 4), data=st.data(), jitter=st.booleans(), seed=seeds)
+def test_bush_stratifies_every_t_dimensional_projection(p, t, data, jitter, seed):
+    if p**t > 3000:
+        t = 2
+    dim = data.draw(st.integers(1, min(10, p)))
+    assert_strength(generate("oa_bush", p**t, dim=dim, seed=seed, strength=t, jitter=jitter), p, t)
+
+
+def test_orthogonal_arrays_name_the_allowed_n():
+    with pytest.raises(ValueError, match=r"n: oa_bose in 4-D needs n = p\^2 for a prime p >= dim - 1 "
+                                         r"\(nearest: 9, 25\), got 16"):
+        generate("oa_bose", 16, dim=4)
+    with pytest.raises(ValueError, match=r"n: oa_bush in 3-D needs n = p\^3 for a prime p >= dim"):
+        generate("oa_bush", 64, dim=3, strength=3)
+    with pytest.raises(ValueError, match=r"n: fibonacci in 2-D needs n a Fibonacci number \(nearest: 55, 89\)"):
+        generate("fibonacci", 64)
+    assert nearest_n("oa_bush", 100, dim=3, strength=3) == 125 and nearest_n("fibonacci", 100) == 89
 
 
 # ---------------------------------------------------------------- Faure
@@ -184,125 +297,6 @@ def is_net(pts: np.ndarray, base: int, m: int) -> bool:
     return True
 
 
-# ---------------------------------------------------------------- randomize on Sobol', Halton and the lattices
-
-def is_base2_net(pts: np.ndarray, m: int) -> bool:
-    return is_net(pts, 2, m)
-
-
-@AUDIT
-@given(k=st.integers(0, 14))
-def test_fibonacci_lattice_is_i_times_1_fk1_over_fk(k):
-    fib = fibonacci_list(10**4)
-    n, previous = fib[k], ([1] + fib)[k]
-    assert_lattice(generate("fibonacci", n), n, (1, previous))
-
-
-@AUDIT
-@given(n=st.integers(2, 300), dim=st.integers(1, 10), data=st.data())
-def test_korobov_lattice_given_a(n, dim, data):
-    a = data.draw(st.integers(1, n - 1))
-    assert_lattice(generate("korobov", n, dim=dim, a=a), n, [pow(a, j, n) for j in range(dim)])
-
-
-@settings(AUDIT, max_examples=6)
-@given(n=st.integers(3, 80), dim=st.integers(2, 4))
-def test_korobov_searched_a_has_the_least_p2(n, dim):
-    from addon.core.samplers.lattice import best_korobov
-
-    a = best_korobov(n, dim)
-    scores = {b: p2_exact(n, [pow(b, j, n) for j in range(dim)]) for b in range(1, n) if math.gcd(b, n) == 1}
-    assert scores[a] <= min(scores.values()) * (1 + 1e-9)
-    assert_lattice(generate("korobov", n, dim=dim), n, [pow(a, j, n) for j in range(dim)])
-
-
-@AUDIT
-@given(m=st.integers(0, 11), dim=st.integers(1, 10))
-def test_lattice_sequence_prefixes_are_lattices_in_radical_inverse_order(m, dim):
-    n = 2**m
-    pts = generate("lattice", n, dim=dim)
-    for i in range(n):
-        phi = Fraction(int(f"{i:020b}"[::-1], 2), 2**20)  # van der Corput, 20 bits
-        assert pts[i].tolist() == [float(phi * z % 1) for z in CKN_PUBLISHED[:dim]]
-    rows = sorted(map(tuple, pts.tolist()))
-    assert rows == sorted(tuple(float(Fraction(j * z % n, n)) for z in CKN_PUBLISHED[:dim]) for j in range(n))
-
-
-def test_lattice_sequence_matches_qmcpys_documented_points():
-    """qmcpy's Lattice docstring, generating_vector mps.exod2_base2_m20_CKN, randomize=False, 8 points in 3-D."""
-    want = [[0, 0, 0], [.5, .5, .5], [.25, .75, .75], [.75, .25, .25], [.125, .375, .375], [.625, .875, .875],
-            [.375, .125, .125], [.875, .625, .625]]
-    assert generate("lattice", 8, dim=3).tolist() == want
-
-
-@AUDIT
-@given(n=st.integers(1, 3000), dim=st.integers(1, 10))
-def test_kronecker_is_i_alpha_mod_1_to_the_last_ulp(n, dim):
-    phi = rd_phi(dim)
-    alphas = [Fraction(float(1 / phi**j)) for j in range(1, dim + 1)]  # the float64 alpha, exactly
-    pts = generate("kronecker", n, dim=dim)
-    for i in list(range(min(n, 40))) + list(range(max(0, n - 40), n)):
-        assert pts[i].tolist() == [min(float(i * a % 1), ONE_MINUS_EPSILON) for a in alphas]  # generate's clamp
-
-
-def test_kronecker_large_indices_exact():
-    from addon.core.samplers.lattice import fractional_multiples, rd_alpha
-
-    for dim, start in ((2, 2**26), (3, 2**40 + 7), (10, 2**63 - 9)):
-        alpha = rd_alpha(dim)[-1]
-        got = fractional_multiples(8, alpha, start)
-        assert got.tolist() == [float(i * Fraction(alpha) % 1) for i in range(start, start + 8)]
-
-
-@AUDIT
-@given(n=st.integers(1, 200), seed=seeds)
-def test_cmj_is_the_papers_code_bit_for_bit(n, seed):
-    from addon.core.samplers.owen import seeds_from
-
-    p = int(seeds_from(np.random.default_rng(seed), 1)[0])
-    got = generate("cmj", n, seed=seed)
-    assert got.tolist() == [list(k_cmj(s, n, p)) for s in range(n)]
-
-
-@AUDIT
-@given(m=st.integers(1, 24), extra=st.integers(0, 2), seed=seeds)
-def test_cmj_is_jittered_and_n_rooks(m, extra, seed):
-    n = m + extra  # N = m n with m = isqrt(N): the paper's grid
-    big_n = m * n
-    pts = generate("cmj", big_n, seed=seed)
-    assert {(math.floor(Fraction(x) * m), math.floor(Fraction(y) * n)) for x, y in pts} == set(
-        itertools.product(range(m), range(n)))
-    for axis in range(2):
-        assert sorted(math.floor(Fraction(v) * big_n) for v in pts[:, axis]) == list(range(big_n))
-
-
-@AUDIT
-@given(p=st.sampled_from(PRIMES[:6]), data=st.data(), jitter=st.booleans(), seed=seeds)
-def test_bose_stratifies_every_2d_projection(p, data, jitter, seed):
-    dim = data.draw(st.integers(1, min(10, p + 1)))
-    assert_strength(generate("oa_bose", p * p, dim=dim, seed=seed, jitter=jitter), p, 2)
-
-
-@AUDIT
-@given(p=st.sampled_from(PRIMES[:5]), t=st.integers(2, 4), data=st.data(), jitter=st.booleans(), seed=seeds)
-def test_bush_stratifies_every_t_dimensional_projection(p, t, data, jitter, seed):
-    if p**t > 3000:
-        t = 2
-    dim = data.draw(st.integers(1, min(10, p)))
-    assert_strength(generate("oa_bush", p**t, dim=dim, seed=seed, strength=t, jitter=jitter), p, t)
-
-
-def test_orthogonal_arrays_name_the_allowed_n():
-    with pytest.raises(ValueError, match=r"n: oa_bose in 4-D needs n = p\^2 for a prime p >= dim - 1 "
-                                         r"\(nearest: 9, 25\), got 16"):
-        generate("oa_bose", 16, dim=4)
-    with pytest.raises(ValueError, match=r"n: oa_bush in 3-D needs n = p\^3 for a prime p >= dim"):
-        generate("oa_bush", 64, dim=3, strength=3)
-    with pytest.raises(ValueError, match=r"n: fibonacci in 2-D needs n a Fibonacci number \(nearest: 55, 89\)"):
-        generate("fibonacci", 64)
-    assert nearest_n("oa_bush", 100, dim=3, strength=3) == 125 and nearest_n("fibonacci", 100) == 89
-
-
 @AUDIT
 @given(n=st.integers(1, 400), dim=st.integers(1, 10))
 def test_faure_is_the_pascal_matrix_definition(n, dim):
@@ -321,6 +315,12 @@ def test_faure_is_a_0ms_net_for_each_randomization(dim, randomize, seed, data):
     pts = generate("faure", 2 * base**m, dim=dim, seed=seed, randomize=randomize)
     assert is_net(pts[:base**m], base, m), (randomize, m)
     assert is_net(pts[base**m:], base, m), (randomize, m, "second block")
+
+
+# ---------------------------------------------------------------- randomize on Sobol', Halton and the lattices
+
+def is_base2_net(pts: np.ndarray, m: int) -> bool:
+    return is_net(pts, 2, m)
 
 
 @AUDIT
