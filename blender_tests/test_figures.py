@@ -156,7 +156,7 @@ def _check_board_labels(items):
 def test_boards_of_a_few_tiles_label_their_parts():
     """The demo's 8 tiles and a methods x spp grid keep labelled parts (the compact tile is for boards
     with many small tiles only)."""
-    from test_board import _demo_items, _grid_items
+    from test_figures_board import _demo_items, _grid_items
 
     assert bl.plan_board(_demo_items(), "checkerboard 96x64", key={"hi": "0.846"}).part_labels
     assert bl.plan_board(_grid_items(2, 3, 48, 32), "edge", key={"hi": "0.5"}).part_labels
