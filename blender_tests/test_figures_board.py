@@ -128,6 +128,7 @@ def test_grid_boards_leave_no_empty_region_larger_than_a_tile(rows, methods, w, 
     assert bl.text_overflow(plan) == []
 
 
+@pytest.mark.slow
 @settings(max_examples=40, deadline=None)
 @given(n=st.integers(1, 12), w=st.integers(32, 256), h=st.integers(32, 256))
 def test_sequence_boards_fill_their_frame(n, w, h):

@@ -86,6 +86,7 @@ def test_compare_refuses_a_stale_checkpoint_without_mentioning_resume(tmp_path):
     assert "--resume" not in line
 
 
+@pytest.mark.slow
 def test_run_json_and_exr_header_carry_the_identity(tmp_path):
     from addon.core.render.exr_io import read_exr
 

@@ -53,6 +53,7 @@ def test_cycles_matches_twin_at_10k_random_positions(name, fresh_blender):
         assert np.abs(later - ref).max() > 0.1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(BOX_INTEGRALS))
 def test_jitter_1024_converges_to_exact_box_integral_and_1spp_aliases(name):
     """Threshold RMSE < 0.005: 32x32 jitter leaves a pixel error of about
