@@ -28,15 +28,17 @@ STUDY = ["study", "--scenes", "edge", "--methods", "random,jitter", "--spp", "1,
 START_S = 90  # a cold start on a busy 2-core machine; the scheduler prints its address within seconds
 
 
-def bare_env(**extra) -> dict:
+def bare_env(cwd: Path) -> dict:
+    """No PYTHONPATH, and PWD the folder the process starts in (Dask's worker processes start where PWD says: an
+    inherited PWD of the checkout would let them import it by accident)."""
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    return env | {"SAMPLING_LAB_WORKER_WAIT_S": "60", **extra}
+    return env | {"SAMPLING_LAB_WORKER_WAIT_S": "60", "PWD": str(cwd)}
 
 
 @contextmanager
 def process(argv, cwd: Path, log: Path):
     with open(log, "w") as out:
-        proc = subprocess.Popen(argv, cwd=cwd, env=bare_env(), stdout=out, stderr=subprocess.STDOUT,
+        proc = subprocess.Popen(argv, cwd=cwd, env=bare_env(cwd), stdout=out, stderr=subprocess.STDOUT,
                                 start_new_session=True)
     try:
         yield proc
@@ -64,7 +66,8 @@ def wait_for(log: Path, pattern: str, proc) -> str:
 
 
 def lab(*argv, cwd: Path) -> subprocess.CompletedProcess:
-    return subprocess.run([str(LAB), *argv], cwd=cwd, env=bare_env(), capture_output=True, text=True, timeout=300)
+    return subprocess.run([str(LAB), *argv], cwd=cwd, env=bare_env(cwd), capture_output=True, text=True,
+                          timeout=300)
 
 
 def records(folder: Path) -> dict:
@@ -99,6 +102,21 @@ def test_a_scheduler_without_the_checkout_is_one_line_saying_what_to_do(tmp_path
     assert f"--scheduler: the scheduler at {address} cannot import this checkout" in lines[0]
     assert "No module named 'addon'" in lines[0] and "./scripts/lab cluster scheduler" in lines[0]
     assert not (tmp_path / "out").exists()  # refused before --out is made
+
+
+def test_a_worker_without_the_checkout_is_one_line_naming_it(tmp_path):
+    with process([str(LAB), "cluster", "scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard"],
+                 tmp_path, tmp_path / "scheduler.log") as sched:
+        address = wait_for(tmp_path / "scheduler.log", r"tcp://127\.0\.0\.1:\d+", sched)
+        plain = [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1", "--no-dashboard"]
+        with process(plain, tmp_path, tmp_path / "worker.log") as worker:
+            wait_for(tmp_path / "scheduler.log", r"Register worker", worker)
+            done = lab(*STUDY, "--scheduler", address, "--out", str(tmp_path / "out"), cwd=tmp_path)
+    lines = done.stderr.strip().splitlines()
+    assert done.returncode == 2 and len(lines) == 1 and "Traceback" not in done.stderr, lines
+    assert re.search(rf"--scheduler: worker tcp://127\.0\.0\.1:\d+ of {re.escape(address)} cannot import this "
+                     "checkout \\(ModuleNotFoundError: No module named 'addon'\\)", lines[0]), lines
+    assert f"./scripts/lab cluster worker {address}" in lines[0] and not (tmp_path / "out").exists()
 
 
 def test_a_scheduler_nobody_answers_at_is_one_line(tmp_path):
