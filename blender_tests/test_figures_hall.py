@@ -505,7 +505,7 @@ def test_mitchell_video_keeps_one_colour_scale_and_every_video_loops(small_prese
 
     out, records = small_presets
     r = records["mitchell_incremental"]
-    from test_classroom import _mp4_frames
+    from test_figures_classroom import _mp4_frames
 
     n, _ = _mp4_frames(out / "mitchell_incremental.mp4")
     assert r["loop_frames"] > 1 and n >= 3 * r["loop_frames"] and r["mp4_loops"] >= 3

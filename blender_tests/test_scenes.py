@@ -54,6 +54,7 @@ def test_cycles_matches_twin_at_10k_random_positions(name, fresh_blender):
         assert np.abs(later - ref).max() > 0.1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", sorted(k for k, v in SCENE_KINDS.items() if v.box_integral is not None))
 def test_jitter_1024_converges_to_exact_box_integral_and_1spp_aliases(name):
     """Threshold RMSE < 0.005: 32x32 jitter leaves a pixel error of about
@@ -150,6 +151,7 @@ def test_build_twice_identical_and_no_stray_datablocks(fresh_blender):
         assert after["cameras"] - before["cameras"] == 2 and after["worlds"] - before["worlds"] == 2
 
 
+@pytest.mark.blender
 def test_scene_script_saves_a_blend(tmp_path):
     out = tmp_path / "fence.blend"
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "scene.py"), "fence", "--out", str(out)],

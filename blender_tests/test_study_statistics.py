@@ -163,6 +163,7 @@ def test_the_recorded_mode_is_the_rendered_mode_for_every_method_with_a_default_
     assert asked.mode == "shift"  # a mode asked is the mode rendered
 
 
+@pytest.mark.blender
 def test_cycles_own_sampler_through_the_identity_camera_is_the_same_image_on_our_route():
     """The identity OSL camera passes Cycles' film position through: the same image as Cycles' own camera (the
     route's floor, so our rows can be compared at equal route cost); the study records its mode and route."""

@@ -1,4 +1,4 @@
-"""An independent audit of every registered method against slow references written here, from the
+"""Samplers: an independent audit of every registered method against slow references written here, from the
 published definitions, not from our fast code.
 
 Each test states one defining property and checks it on parameters drawn by hypothesis (radius,
@@ -19,8 +19,8 @@ runs in well under a minute and every run sees the same cases:
   them); those candidates uniform; a run's prefix independent of its length; the patterns
   distributed as those of a plain Mitchell search;
 - random: uniform and independent (seed-averaged periodogram flat);
-- the filter support: one rule for weight and splat, samples exactly on pixel corners and edges.
-"""
+
+The filter support convention's audit is in test_render_filter_support.py."""
 
 from __future__ import annotations
 
@@ -33,8 +33,6 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from addon.core.common.unit_interval import ONE_MINUS_EPSILON, PRIMES
-from addon.core.render.accumulator import Accumulator
-from addon.core.render.filters import FILTERS, weight_1d
 from addon.core.samplers.radical_inverse import radical_inverse
 from addon.core.samplers.registry import METHODS, generate, generate_many
 
@@ -145,7 +143,7 @@ def min_distance_of(points: np.ndarray, toroidal: bool) -> float:
 
 AUDITED = {"regular", "random", "jitter", "semijitter", "nrooks", "hammersley", "halton", "lp", "poisson",
            "best_candidate", "sobol", "sobol_owen", "pmj02", "pmj02bn",
-           # audited in test_research.py, each from its definition
+           # audited in test_samplers_research_families.py, each from its definition
            "fibonacci", "korobov", "lattice", "kronecker", "cmj", "oa_bose", "oa_bush", "faure",
            # audited in test_samplers_optimized.py
            "lloyd", "fpo"}
@@ -426,6 +424,7 @@ def test_poisson_high_dimensions_min_distance(dim, n, toroidal, seed):
     assert pairwise_min_distance(pts, toroidal) >= default_radius(n, dim)
 
 
+@pytest.mark.slow
 def test_poisson_fill_has_no_lattice_spike_like_dart_throwing():
     """Seed-averaged periodogram of the maximal fill: no ring holds a value far above its mean;
     plain dart throwing at the same radius is the yardstick."""
@@ -484,6 +483,7 @@ def naive_winner(candidates: np.ndarray, points: np.ndarray, toroidal: bool) -> 
     return int(np.argmax((d[..., 0] * d[..., 0] + d[..., 1] * d[..., 1]).min(axis=1)))
 
 
+@pytest.mark.slow
 @settings(AUDIT, max_examples=4)
 @given(n=st.integers(250, 330), quality=st.sampled_from([10, 20]), toroidal=st.booleans(), seed=seeds)
 def test_best_candidate_every_step_is_the_argmax_over_all_its_candidates(n, quality, toroidal, seed):
@@ -522,6 +522,7 @@ def test_best_candidate_prefix_does_not_depend_on_the_run_length(short, toroidal
     assert np.array_equal(best_candidate(short, 2, np.random.default_rng(seed), 10, toroidal), long[:short])
 
 
+@pytest.mark.slow
 def test_best_candidate_patterns_distributed_as_plain_mitchell():
     """Against the plain search from the definition (every candidate drawn, other seeds): the
     nearest-neighbour distances of 140-point, q = 25 patterns (lazy from k = 82) agree (KS)."""
@@ -547,47 +548,3 @@ def test_best_candidate_spectrum_has_no_spike():
 def test_jitter_spectrum_has_no_spike():
     pts = [generate("jitter", 256, seed=s) for s in range(24)]
     assert spike_ratio(pts, 12) < 3.0
-
-
-# ---------------------------------------------------------------- filter support convention
-
-def support_weight(name: str, radius: float, x: np.ndarray) -> np.ndarray:
-    """The documented convention: the support is half-open, -r <= x < r (like the pixel [0, 1))."""
-    inside = (x >= -radius) & (x < radius)
-    return np.where(inside, weight_1d(name, radius, x), 0.0)
-
-
-@pytest.mark.parametrize("name", list(FILTERS))
-@pytest.mark.parametrize("radius", [0.5, 0.75, 1.0, 1.25, 1.5, 2.0, 2.5, 3.0])
-def test_splat_and_weight_agree_on_pixel_corners_and_edges(name, radius):
-    """Samples exactly on pixel corners, edges and quarter points reach exactly the pixels whose
-    centre lies within the half-open support; weight() and the splat use one rule."""
-    if name == "box" and radius < 0.5:
-        return
-    h = w = 9
-    grid = np.array([0.0, 0.25, 0.5, 0.75])
-    for ox in grid:
-        for oy in grid:
-            acc = Accumulator(h, w, 1, name, radius)
-            offsets = np.empty((h, w, 2))
-            offsets[..., 0], offsets[..., 1] = ox, oy
-            values = np.zeros((h, w, 1))
-            values[4, 4, 0] = 1.0  # only the centre pixel's sample carries a value
-            acc.add_pass(offsets, values)
-            # Slow reference: the centre sample at (4 + ox, 4 + oy) seen from every pixel centre.
-            cx = np.arange(w) + 0.5
-            wx = support_weight(name, radius, (4 + ox) - cx)
-            wy = support_weight(name, radius, (4 + oy) - cx)
-            expect = np.outer(wy, wx)
-            got = acc.sum[..., 0]
-            assert np.array_equal(got != 0, expect != 0), (ox, oy, np.abs(got - expect).max())
-            assert np.allclose(got, expect, rtol=1e-12, atol=1e-15), (ox, oy)
-            # Scattered samples (add_points) follow the same rule.
-            acc2 = Accumulator(h, w, 1, name, radius)
-            acc2.add_points(np.array([4]), np.array([4]), np.array([[ox, oy]]), np.array([[1.0]]))
-            assert np.array_equal(acc2.sum[..., 0] != 0, expect != 0), (ox, oy)
-            assert np.allclose(acc2.sum[..., 0], expect, rtol=1e-12, atol=1e-15)
-    edge = weight_1d(name, radius, np.array([-radius, radius]))
-    assert edge[1] == 0.0  # x = +r is outside the support
-    if name == "box":
-        assert edge[0] > 0.0  # x = -r is inside

@@ -3,7 +3,8 @@ stderr that names the parameter or file, no traceback, no hang and no half-writt
 
 The table runs as subprocesses, a few at a time (one shared fixture), so the whole file stays well
 under two minutes on 2 cores; the numeric cases are also driven by hypothesis in-process (bounded
-examples). The resume-after-edit and concurrent-writer cases are in test_reliability.py.
+examples). The resume-after-edit and concurrent-writer cases are in test_render_checkpoints.py and
+test_cli_one_writer.py.
 """
 
 from __future__ import annotations
@@ -310,7 +311,16 @@ def no_half_written_files(root: Path) -> list[str]:
     return bad
 
 
-@pytest.mark.parametrize("i", range(len(CASES)), ids=[f"{c[0]}:{' '.join(c[1])[:60]}" for c in CASES])
+BLENDER_OPENS = ("fake_header.blend",)  # a case naming one of these has Blender itself open the file
+
+
+def _case(i: int):
+    script, args, _ = CASES[i]
+    marks = [pytest.mark.blender] if any(name in a for a in args for name in BLENDER_OPENS) else []
+    return pytest.param(i, marks=marks, id=f"{script}:{' '.join(args)[:60]}")
+
+
+@pytest.mark.parametrize("i", [_case(i) for i in range(len(CASES))])
 def test_bad_input_is_one_clean_line(i, results, place):
     script, args, needle = CASES[i]
     done = results[i]
@@ -330,6 +340,9 @@ def test_no_temporaries_left_anywhere(results, place):
 # --- numeric arguments, driven by hypothesis (in-process: bounded examples, no process per case) ----------
 
 def run_in_process(script: str, argv: list[str]) -> tuple[int, str]:
+    """(exit code, stderr) of a script run in this process. The tests below look for the option exactly as the
+    user typed it, followed by a colon ("--spp: ", or argparse's "argument --spp: "): a line that named only
+    "spp" or "resolution" would not tell the user which option to change."""
     err = io.StringIO()
     old_argv = sys.argv
     sys.argv = [str(SCRIPTS / script), *argv]
@@ -354,7 +367,7 @@ hyp = settings(max_examples=12, deadline=None, suppress_health_check=[HealthChec
 def test_render_spp_out_of_range(tmp_path, spp):
     code, err = run_in_process("render.py", ["--scene", "edge", "--evaluator", "twin", "--spp", str(spp),
                                              "--out", str(tmp_path / "o")])
-    assert_clean_refusal(code, err, "spp", spp)
+    assert_clean_refusal(code, err, "--spp: ", spp)
     assert not (tmp_path / "o").exists()
 
 
@@ -368,7 +381,7 @@ def test_resolution_any_pair(tmp_path, w, h):
     for script, extra in (("render.py", ["--scene", "edge"]), ("compare.py", ["--no-board"])):
         code, err = run_in_process(script, [*extra, "--evaluator", "twin", "--resolution", f"{w}x{h}",
                                             "--out", str(tmp_path / "o")])
-        assert_clean_refusal(code, err, "resolution", (script, w, h))
+        assert_clean_refusal(code, err, "--resolution: ", (script, w, h))
 
 
 @hyp
@@ -379,7 +392,7 @@ def test_render_non_numbers(tmp_path, value, option):
     if option == "--threshold":
         argv += ["--method", "adaptive"]
     code, err = run_in_process("render.py", argv)
-    assert_clean_refusal(code, err, option.lstrip("-")[:5], (option, value))
+    assert_clean_refusal(code, err, f"{option}: ", (option, value))
 
 
 @hyp
@@ -387,7 +400,7 @@ def test_render_non_numbers(tmp_path, value, option):
 def test_criterion_weights(tmp_path, weight):
     code, err = run_in_process("render.py", ["--scene", "edge", "--evaluator", "twin", "--method", "adaptive",
                                              "--criterion", f"contrast:{weight!r}", "--out", str(tmp_path / "o")])
-    assert_clean_refusal(code, err, "--criterion", weight)
+    assert_clean_refusal(code, err, "--criterion: ", weight)
 
 
 @hyp
@@ -396,7 +409,7 @@ def test_study_counts(tmp_path, option, value):
     if (option == "--seeds" and 1 <= value <= 100) or (option == "--workers" and 0 <= value <= 4 * os.cpu_count()):
         return
     code, err = run_in_process("study.py", [option, str(value), "--out", str(tmp_path / "o")])
-    assert_clean_refusal(code, err, option, value)
+    assert_clean_refusal(code, err, f"{option}: ", value)
 
 
 @hyp
@@ -404,7 +417,7 @@ def test_study_counts(tmp_path, option, value):
 def test_compare_numbers(tmp_path, option, value):
     code, err = run_in_process("compare.py", ["--evaluator", "twin", option, str(value), "--no-board",
                                               "--out", str(tmp_path / "o")])
-    assert_clean_refusal(code, err, option, value)
+    assert_clean_refusal(code, err, f"{option}: ", value)
 
 
 @hyp
@@ -443,6 +456,7 @@ def test_scene_schema_names_file_key_and_what_is_allowed(place):
 
 # --- 14.7: a valid .blend renders with a clean stderr -----------------------------------------
 
+@pytest.mark.blender
 def test_valid_blend_renders_with_clean_stderr(tmp_path):
     env = dict(os.environ, SAMPLING_LAB_CACHE=str(tmp_path / "cache"))
     blend = tmp_path / "edge.blend"

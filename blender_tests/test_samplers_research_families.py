@@ -1,5 +1,5 @@
-"""Audits of the families researchers compare against, each from its published definition (slow references written
-here in exact integer / Fraction arithmetic, not the fast code), with hypothesis over n, dim and seed:
+"""Samplers: audits of the families researchers compare against, each from its published definition (slow references
+written here in exact integer / Fraction arithmetic, not the fast code), with hypothesis over n, dim and seed:
 
 - rank-1 lattices (Fibonacci, Korobov, the Cools-Kuo-Nuyens lattice sequence): every point is {i z / n} exactly
   (the smallest float64 at or above it); Korobov's searched a has the least P_2;
@@ -10,32 +10,23 @@ here in exact integer / Fraction arithmetic, not the fast code), with hypothesis
 - Faure: the Pascal-matrix definition in Fractions, and a (0, m, s)-net in base b for every randomization;
 - randomize on Sobol' / Halton / Faure / lattices: nets and strata kept where the randomization keeps them,
   Cranley-Patterson a constant shift mod 1, prefixes independent of n, defaults unchanged;
-- the four L2 discrepancies against direct O(n^2 d) sums of Hickernell's (and Zhou et al.'s) kernels, the pair
-  correlation function against brute-force pair counts, the integrand suite's exact integrals and its slopes for
-  random (-1) and jitter (-1.5 on discs), and Mitchell-Netravali with free B, C.
-"""
+- same seed, same bits on every Blender line (golden digests)."""
 
 from __future__ import annotations
 
 import itertools
-import json
 import math
-import subprocess
-import sys
 from fractions import Fraction
 
 import numpy as np
 import pytest
-from conftest import ROOT
-from hypothesis import HealthCheck, given, settings
+from audit_settings import AUDIT, seeds
+from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from addon.core.common.unit_interval import ONE_MINUS_EPSILON
 from addon.core.samplers.registry import METHODS, generate, generate_many, nearest_n
 
-AUDIT = settings(max_examples=10, deadline=None, derandomize=True, database=None,
-                 suppress_health_check=[HealthCheck.too_slow])
-seeds = st.integers(0, 2**32 - 1)
 PRIMES = [2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31]
 
 
@@ -423,206 +414,6 @@ def test_ceil_ratio_is_the_smallest_float_at_or_above():
         assert x == ceil_float(Fraction(int(a), int(b)))
 
 
-# ---------------------------------------------------------------- discrepancies and the pair correlation
-
-def direct_discrepancies(x: np.ndarray) -> dict:
-    """Hickernell 1998 (CD, WD, SD) and Zhou, Fang & Ning 2013 (MD): squared L2 discrepancies as the closed-form
-    double sums, written out term by term."""
-    n, d = x.shape
-
-    def total(single, pair, constant):
-        a = sum(math.prod(single(x[i, k]) for k in range(d)) for i in range(n))
-        b = sum(math.prod(pair(x[i, k], x[j, k]) for k in range(d)) for i in range(n) for j in range(n))
-        return constant**d - 2 / n * a + b / n**2
-
-    def c(v):
-        return abs(v - 0.5)
-
-    return {
-        "centered": total(lambda v: 1 + c(v) / 2 - c(v) ** 2 / 2,
-                          lambda u, v: 1 + c(u) / 2 + c(v) / 2 - abs(u - v) / 2, 13 / 12),
-        "wraparound": sum(math.prod(1.5 - abs(x[i, k] - x[j, k]) * (1 - abs(x[i, k] - x[j, k])) for k in range(d))
-                          for i in range(n) for j in range(n)) / n**2 - (4 / 3) ** d,
-        "mixture": total(lambda v: 5 / 3 - c(v) / 4 - c(v) ** 2 / 4,
-                         lambda u, v: 15 / 8 - c(u) / 4 - c(v) / 4 - 3 * abs(u - v) / 4 + abs(u - v) ** 2 / 2,
-                         19 / 12),
-        "symmetric": (4 / 3) ** d - 2 / n * sum(math.prod(1 + 2 * x[i, k] - 2 * x[i, k] ** 2 for k in range(d))
-                                               for i in range(n))
-        + 2**d / n**2 * sum(math.prod(1 - abs(x[i, k] - x[j, k]) for k in range(d)) for i in range(n)
-                            for j in range(n)),
-    }
-
-
-@AUDIT
-@given(n=st.integers(1, 40), dim=st.integers(1, 5), seed=seeds)
-def test_l2_discrepancies_match_the_direct_formulas(n, dim, seed):
-    from addon.core.measures.analysis import l2_discrepancies
-
-    x = generate("random", n, dim=dim, seed=seed)
-    got = l2_discrepancies(x)
-    for name, value in direct_discrepancies(x).items():
-        assert got[f"{name}_l2_discrepancy"] == pytest.approx(math.sqrt(max(value, 0.0)), rel=1e-9, abs=1e-12)
-
-
-def test_pair_correlation_counts_every_pair_and_random_is_one():
-    from addon.core.measures.analysis import pair_correlation
-    from addon.core.samplers.poisson import hexagonal_distance
-
-    x = generate("poisson", 300, seed=2)
-    got = pair_correlation(x, bins=20)
-    unit = hexagonal_distance(300)
-    edges = np.linspace(0, min(2.5 * unit, 0.5), 21)
-    counts = np.zeros(20)
-    for i in range(300):
-        for j in range(i + 1, 300):
-            d = np.abs(x[i] - x[j])
-            r = math.hypot(*np.minimum(d, 1 - d))
-            k = np.searchsorted(edges, r, side="right") - 1
-            if 0 <= k < 20:
-                counts[k] += 1
-    assert np.allclose(np.array(got["g"]) * 300 * 299 / 2 * math.pi * np.diff(edges**2), counts)
-    assert max(got["g"][:int(20 * 0.7 / 2.5)]) == 0.0  # nothing closer than the Poisson radius (0.7 d_hex)
-    g = np.mean([pair_correlation(generate("random", 500, seed=s))["g"] for s in range(12)], axis=0)
-    assert abs(g[5:].mean() - 1) < 0.03 and np.abs(g[5:] - 1).max() < 0.2
-
-
-# ---------------------------------------------------------------- the integrand suite
-
-def test_integrand_exact_integrals_against_a_fine_grid():
-    from addon.core.measures.integrands import FAMILIES, instances
-
-    side = 1500
-    axis = (np.arange(side) + 0.5) / side
-    grid = np.stack(np.meshgrid(axis, axis, indexing="ij"), axis=-1).reshape(-1, 2)
-    for name, (q, exact) in instances(5, 4).items():
-        estimate = FAMILIES[name].value(grid, q).mean(axis=1)
-        assert np.allclose(estimate, exact, atol=3e-3 if name != "gaussian" else 1e-6), name
-
-
-def test_integrand_suite_slopes_random_and_jitter_on_discs():
-    """The acceptance: random ~ -1 and jitter ~ -1.5 on discs (+/- 0.15), here on a short run (n = 2^4 .. 2^12)."""
-    from addon.core.measures.integrands import convergence, instances
-
-    problems = {"disc": instances(0, 12)["disc"]}
-    ns = [2**k for k in range(4, 13)]
-    assert convergence("random", ns, 16, problems)["disc"]["slope"] == pytest.approx(-1.0, abs=0.15)
-    jitter = convergence("jitter", ns, 16, problems)
-    assert len(jitter["n"]) == 9 and all(math.isqrt(n) ** 2 == n for n in jitter["n"])
-    assert jitter["disc"]["slope"] == pytest.approx(-1.5, abs=0.15)
-
-
-def test_integrate_script_table_and_json(tmp_path):
-    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "integrate.py"), "--methods",
-                           "random,sobol:randomize=owen,oa_bush:strength=2:jitter=false", "--max-log2", "7",
-                           "--seeds", "3", "--instances", "2", "--out", str(tmp_path), "--quiet"],
-                          capture_output=True, text=True)
-    assert done.returncode == 0 and done.stderr == "", done.stderr
-    result = json.loads(done.stdout)
-    assert set(result["methods"]) == {"random", "sobol:randomize=owen", "oa_bush:strength=2:jitter=false"}
-    assert result["methods"]["oa_bush:strength=2:jitter=false"]["n"] == [16, 25, 64, 121]  # the nearest q^2
-    table = (tmp_path / "integrate.md").read_text()
-    assert "| random |" in table and "-1 / -1" in table
-    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "integrate.py"), "--methods", "lp:randomize=x"],
-                         capture_output=True, text=True)
-    assert bad.returncode == 2 and bad.stderr.count("\n") == 1 and "randomize: not a parameter of lp" in bad.stderr
-
-
-# ---------------------------------------------------------------- filters: Mitchell-Netravali with free B, C
-
-def mitchell_netravali(x: float, b: float, c: float) -> float:
-    """Mitchell & Netravali 1988, eq. 8 (support |x| < 2)."""
-    x = abs(x)
-    if x < 1:
-        return ((12 - 9 * b - 6 * c) * x**3 + (-18 + 12 * b + 6 * c) * x**2 + (6 - 2 * b)) / 6
-    if x < 2:
-        return ((-b - 6 * c) * x**3 + (6 * b + 30 * c) * x**2 + (-12 * b - 48 * c) * x + (8 * b + 24 * c)) / 6
-    return 0.0
-
-
-@AUDIT
-@given(b=st.floats(0, 1), c=st.floats(0, 1))
-def test_mitchell_netravali_free_b_c(b, c):
-    from addon.core.render.filters import check_filter, weight_1d
-
-    name = f"mitchell:{b!r},{c!r}"
-    check_filter(name, None)
-    x = np.linspace(-2, 2, 41, endpoint=False)
-    got = weight_1d(name, 2.0, x)
-    want = np.array([mitchell_netravali(v, b, c) for v in x])
-    assert np.allclose(got, want, atol=1e-9)  # the kernel integrates to 1 for every B, C: no rescaling
-
-
-def test_catmull_rom_and_bad_mitchell_names():
-    from addon.core.render.filters import FILTERS, check_filter, weight_1d
-
-    x = np.linspace(-2, 2, 17)
-    assert "catmull_rom" in FILTERS
-    assert np.allclose(weight_1d("catmull_rom", 2.0, x), weight_1d("mitchell:0,0.5", 2.0, x))
-    assert weight_1d("catmull_rom", 2.0, np.array([0.0, 1.0]))[1] == pytest.approx(0.0, abs=1e-12)  # interpolates
-    for bad in ("mitchell:2,0", "mitchell:0.3", "mitchell:a,b", "sinc"):
-        with pytest.raises(ValueError, match=r"filter: "):
-            check_filter(bad, None)
-
-
-# ---------------------------------------------------------------- the registry's new families reach the CLI
-
-def test_patterns_list_shows_the_new_families():
-    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "patterns.py"), "--list"], capture_output=True,
-                          text=True)
-    listed = {m["name"]: m for m in json.loads(done.stdout)}
-    assert {"fibonacci", "korobov", "lattice", "kronecker", "cmj", "oa_bose", "oa_bush", "faure"} <= set(listed)
-    randomize = next(p for p in listed["sobol"]["params"] if p["name"] == "randomize")
-    assert (randomize["type"], randomize["default"], randomize["choices"]) == (
-        "str", "lms", ["none", "shift", "digital_shift", "lms", "owen"])
-
-
-def test_patterns_cli_takes_a_randomize_choice(tmp_path):
-    out = tmp_path / "f.npy"
-    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "patterns.py"), "faure", "--n", "27", "--dim",
-                           "3", "--param", "randomize=owen", "--out", str(out)], capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
-    assert np.array_equal(np.load(out), generate("faure", 27, dim=3, randomize="owen"))
-    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "patterns.py"), "faure", "--n", "27", "--param",
-                          "randomize=scrambled", "--out", str(out)], capture_output=True, text=True)
-    assert bad.returncode == 2 and "randomize: faure allows one of none, shift, digital_shift, lms, owen" in bad.stderr
-
-
-# ---------------------------------------------------------------- the measures reach analyze.py and the study
-
-def test_analyze_reports_the_discrepancies_and_draws_the_pcf(tmp_path):
-    from PIL import Image
-
-    from addon.core.measures.analysis import l2_discrepancies, pair_correlation
-
-    points = generate("cmj", 256, seed=1)
-    np.save(tmp_path / "cmj.npy", points)
-    plot = tmp_path / "pcf.png"
-    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "analyze.py"), str(tmp_path / "cmj.npy"),
-                           "--pcf-plot", str(plot)], capture_output=True, text=True)
-    assert done.returncode == 0 and done.stderr == "", done.stderr
-    result = json.loads(done.stdout)
-    for key, value in l2_discrepancies(points).items():
-        assert result[key] == pytest.approx(value, rel=1e-12)
-    pcf = pair_correlation(points)
-    assert np.allclose(result["pair_correlation"]["g"], pcf["g"]) and np.allclose(result["pair_correlation"]["r"],
-                                                                                   pcf["r"])
-    with Image.open(plot) as im:
-        assert im.format == "PNG" and im.size[0] > 300
-    np.save(tmp_path / "three.npy", generate("random", 20, dim=3))
-    bad = subprocess.run([sys.executable, str(ROOT / "scripts" / "analyze.py"), str(tmp_path / "three.npy"),
-                          "--pcf-plot", str(plot)], capture_output=True, text=True)
-    assert bad.returncode == 2 and "--pcf-plot: the pair correlation is 2-D only" in bad.stderr
-
-
-def test_study_points_carry_the_patterns_wraparound_discrepancy():
-    from addon.core.measures.analysis import l2_discrepancy
-    from addon.core.study.sweep import pattern_fields
-
-    got = pattern_fields("oa_bose@independent", 49, 3)["pattern_wraparound_l2_discrepancy"]
-    assert got == l2_discrepancy(generate("oa_bose", 49, seed=3), "wraparound")
-    assert pattern_fields("cycles_native", 16, 0) == {"pattern_wraparound_l2_discrepancy": None}
-
-
 def test_same_bits_on_every_line():
     """Pinned digests of every new family and randomization (generate and generate_many): the same on numpy 1.26
     (Blender 4.5) and 2.x. scipy's LMS Sobol' (the default) is left out: its bits are scipy's."""
@@ -640,20 +431,3 @@ def test_same_bits_on_every_line():
         h.update(generate(name, n, dim=dim, seed=5, **p).tobytes())
         h.update(generate_many(name, n, 3, dim=dim, seed=5, **p).tobytes())
     assert h.hexdigest()[:16] == "d8d77f6d62417d0e"
-
-
-def test_a_render_checks_n_with_the_methods_parameters(tmp_path):
-    """oa_bush's allowed spp depend on its strength: 27 spp is q^3 (strength 3), not q^2."""
-    from addon.core.render.render_job import RenderSpec
-
-    size = {"width": 8, "height": 6}
-    RenderSpec(scene="edge", method="oa_bush", spp=27, params={"strength": 3}, **size).validate()
-    with pytest.raises(ValueError, match=r"spp: oa_bush in 2-D needs spp = q\^2"):  # a render's count is its spp
-        RenderSpec(scene="edge", method="oa_bush", spp=27, **size).validate()
-    done = subprocess.run([sys.executable, str(ROOT / "scripts" / "render.py"), "--scene", "edge", "--method",
-                           "oa_bush", "--spp", "27", "--param", "strength=3", "--filter", "mitchell:0,0.5",
-                           "--evaluator", "twin", "--resolution", "8x6", "--out", str(tmp_path / "r"), "--quiet"],
-                          capture_output=True, text=True)
-    assert done.returncode == 0, done.stderr
-    run = json.loads((tmp_path / "r" / "run.json").read_text())
-    assert "mitchell:0,0.5" in json.dumps(run) and (tmp_path / "r" / "image.exr").is_file()

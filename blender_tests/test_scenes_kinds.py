@@ -69,6 +69,7 @@ def toy_kind(tmp_path):
     SCENE_KINDS.pop("toy_disc", None)
 
 
+@pytest.mark.blender
 def test_a_toy_kind_reaches_the_schema_the_cli_the_twin_and_cycles(toy_kind, tmp_path, capsys):
     import render  # scripts/render.py, in this process (the kind is registered here)
 
