@@ -92,6 +92,7 @@ def test_boards_of_every_shape_fill_the_frame(shape):
     assert area <= plan.tile[0] * plan.tile[1]
 
 
+@pytest.mark.blender
 def test_the_readmes_three_scene_board_fills_the_frame(tmp_path):
     """The README's `compare --scene edge,zone_plate,moire --methods jitter,halton --spp 16`, built for real
     (the twin evaluator): board.png inside 1920 x 1080 and >= 85 % of it one way, pictures 192 px wide, one
@@ -159,6 +160,7 @@ def test_contrast_oracle_matches_wcag_examples():
     assert _contrast([0.85, 0.62, 0.38], [0.35, 0.55, 0.85]) == pytest.approx(1.21, abs=0.01)
 
 
+@pytest.mark.blender
 def test_figures_use_the_one_colour_blind_safe_palette():
     """The palette (addon/core/figures/palette.py, Okabe-Ito) keeps its first six colours apart (CIEDE2000 >= 10
     between every two) for full protanomaly and deuteranomaly (Machado et al. 2009, colour-science); the order
@@ -412,6 +414,7 @@ def small_presets(tmp_path_factory):
     return out, {n: json.loads((out / f"{n}.json").read_text()) for n in names}
 
 
+@pytest.mark.blender
 def test_point_set_figures_average_16_draws_and_say_so(small_presets):
     out, records = small_presets
     for name in ("points_jitter", "points_halton"):
@@ -425,6 +428,7 @@ def test_point_set_figures_average_16_draws_and_say_so(small_presets):
     assert records["points_jitter"]["low_frequency_power"] < 0.5  # the dark centre the caption names
 
 
+@pytest.mark.blender
 def test_same_sample_count_figure(small_presets):
     """Regular, jitter, random and Poisson disk at one spp on the zone plate and the moire grid, RMSE and alias
     energy under each panel (the figure's labels) and in the caption."""
@@ -446,6 +450,7 @@ def test_same_sample_count_figure(small_presets):
         assert f"Lowest RMSE: {best}" in r["caption"]
 
 
+@pytest.mark.blender
 def test_captions_cite_their_panels_numbers(small_presets):
     """Each caption holds the numbers measured on its panels; moire and zone plate say what is left past
     Nyquist, that the reference keeps it too, and why (the box filter)."""
@@ -465,6 +470,7 @@ def test_captions_cite_their_panels_numbers(small_presets):
     assert f"{w['samples']} of {w['possible']}" in w["caption"]
 
 
+@pytest.mark.blender
 def test_whitted_overlays_the_true_geometry(small_presets):
     """The figure draws the outline of the true edge and lines (the twin's regions) over the image: where the
     magnified twin changes colour, the figure is black or white (unless a sample disc covers it)."""
@@ -485,6 +491,7 @@ def test_whitted_overlays_the_true_geometry(small_presets):
     assert pixels.std() > 10
 
 
+@pytest.mark.blender
 def test_mitchell_video_keeps_one_colour_scale_and_every_video_loops(small_presets):
     """Every frame of the reveal colours sample i alike (one scale, first to the last sample of the video); the
     MP4 holds at least 3 loops of loop_frames, the GIF loops forever (loop 0)."""

@@ -1,2 +1,3 @@
-"""What a run is: the typed run request every entry point builds (request.py), its rows, the mode rule and
-the route a row takes to its evaluator."""
+"""What a run is: the run request's door (request.py): its rows, the options each row kind takes, the one mode
+rule and the route a row takes to its evaluator. May import: common, samplers, measures, scenes, render, figures,
+refine."""

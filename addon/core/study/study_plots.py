@@ -14,17 +14,19 @@ from pathlib import Path
 
 import numpy as np
 
+from ..figures.palette import PALETTE
+from ..figures.palette import hex as palette_hex
 from .sweep import CYCLES_ROWS, NATIVE, StudyRecord, StudySummary, error_rows
 
 _MARKERS = "osD^v<>pPXh*"
-# Okabe & Ito 2008: eight colours told apart with every common colour-vision deficiency.
-PALETTE = ("#E69F00", "#56B4E9", "#009E73", "#F0E442", "#0072B2", "#D55E00", "#CC79A7", "#000000")
+# The figures' one palette (Okabe & Ito): black is Cycles' own rows', the other seven are ours.
+_OURS = tuple(palette_hex(i) for i, c in enumerate(PALETTE) if c != (0, 0, 0))
 
 
 def _style(methods: list[str]) -> dict[str, dict]:
     """One fixed style per row, the same in every scene's plot; past the palette, dash-dot lines tell rows apart."""
     ours = [m for m in methods if m.partition(":")[0] not in CYCLES_ROWS]
-    colours = PALETTE[:-1]  # black is Cycles' own
+    colours = _OURS
     styles = {}
     for i, name in enumerate(ours):
         styles[name] = {"color": colours[i % len(colours)], "marker": _MARKERS[i % len(_MARKERS)], "linewidth": 1.6,
