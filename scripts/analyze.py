@@ -3,7 +3,7 @@
   ./scripts/lab patterns halton --n 256 --out out/halton.npy
   ./scripts/lab analyze out/halton.npy
   ./scripts/lab analyze out/halton.npy --toroidal
-  ./scripts/lab analyze out/poisson.npy --pcf-plot out/poisson_pcf.png
+  ./scripts/lab analyze out/poisson.npy --pcf-plot out/poisson_pcf.png --periodogram out/poisson_spectrum.png
   ./scripts/lab analyze out/poisson_disc.npy --domain disc
 
 The JSON holds the L2-star, centred, wrap-around, symmetric and mixture L2 discrepancies, spacing and (2-D) the
@@ -25,8 +25,6 @@ allowed. The first bad line (not a number, NaN, outside [0, 1], a different coun
 
 from __future__ import annotations
 
-import csv
-import math
 from pathlib import Path
 
 import _cli
@@ -37,62 +35,11 @@ from addon.core.measures.analysis import analyze
 MAX_POINTS = 20_000  # the L2-star discrepancy is O(N^2 d): 4e8 pair products at this size
 
 
-def _number(cell: str) -> float | None:
-    try:
-        return float(cell)
-    except ValueError:
-        return None
-
-
-def load_csv(path: Path) -> np.ndarray:
-    """Points from a .csv: one header line allowed; every other line comma-separated finite numbers in
-    [0, 1], as many on each line as on the first; UsageError naming the first bad line."""
-    rows, width = [], None
-    try:
-        with open(path, newline="", encoding="utf-8") as f:
-            for line, cells in enumerate(csv.reader(f), start=1):
-                if not any(c.strip() for c in cells):
-                    continue  # blank lines are skipped
-                values = [_number(c) for c in cells]
-                if None in values and not rows and line == 1:
-                    continue  # the header line (x,y,...)
-                bad = next((c for c, v in zip(cells, values) if v is None), None)
-                if bad is not None:
-                    raise _cli.UsageError(f"FILE: {path} line {line}: {bad.strip()!r} is not a number")
-                if width is None:
-                    width = len(values)
-                if len(values) != width:
-                    raise _cli.UsageError(f"FILE: {path} line {line} has {len(values)} values, the lines before "
-                                          f"it {width}")
-                if not all(math.isfinite(v) and 0.0 <= v <= 1.0 for v in values):
-                    raise _cli.UsageError(f"FILE: {path} line {line}: coordinates must lie in [0, 1], got "
-                                          f"{', '.join(c.strip() for c in cells)}")
-                rows.append(values)
-                if len(rows) > MAX_POINTS:
-                    break
-    except (UnicodeDecodeError, csv.Error) as exc:
-        raise _cli.UsageError(f"FILE: {path} is not a readable .csv point set ({_cli.one_line(exc)[:160]})") from None
-    if not rows:
-        raise _cli.UsageError(f"FILE: {path} holds no points")
-    return np.asarray(rows, dtype=np.float64)
-
-
 def load_points(path: Path) -> np.ndarray:
-    if path.suffix == ".csv":
-        points = load_csv(path)
-    else:
-        try:
-            points = np.load(path, allow_pickle=False)
-        except (ValueError, OSError, EOFError) as exc:
-            raise _cli.UsageError(f"FILE: {path} is not a readable .npy point set ({_cli.one_line(exc)[:160]})") \
-                from None
-    if points.dtype.kind not in "fiu" or points.ndim != 2 or points.shape[0] < 1 or not 1 <= points.shape[1] <= 64:
-        raise _cli.UsageError(f"FILE: {path} must hold a numeric (N, dim) array with N >= 1 and dim in [1, 64], "
-                              f"got {points.dtype} {points.shape}")
-    if len(points) > MAX_POINTS:
-        raise _cli.UsageError(f"FILE: {path} has {'more than ' if path.suffix == '.csv' else ''}{len(points)} points; "
-                              f"the O(N^2) L2-star discrepancy allows N <= {MAX_POINTS}")
-    return points.astype(np.float64)
+    """The file's points by the core's one loader (addon/core/samplers/point_files.py: the first bad line named)."""
+    from addon.core.samplers.point_files import load_point_file
+
+    return load_point_file(path, label="FILE", max_points=MAX_POINTS)
 
 
 def main(args, prog: str = "analyze") -> int:
@@ -109,11 +56,24 @@ def main(args, prog: str = "analyze") -> int:
         if "pair_correlation" not in result:
             raise _cli.UsageError(f"--pcf-plot: the pair correlation is 2-D only; {path} is {points.shape[1]}-D")
         plot_pcf(result["pair_correlation"], _cli.out_file(args.pcf_plot, (".png",), "--pcf-plot"), path.stem)
+    if args.periodogram:
+        if points.shape[1] != 2:
+            raise _cli.UsageError(f"--periodogram: the periodogram is 2-D only; {path} is {points.shape[1]}-D")
+        write_periodogram(points, _cli.out_file(args.periodogram, (".png",), "--periodogram"))
     _cli.print_json(result)
     if result.get("omitted"):
         reasons = sorted(set(result["omitted"].values()))
         _cli.note(f"not computed: {', '.join(result['omitted'])} ({'; '.join(reasons)})", prog)
     return 0
+
+
+def write_periodogram(points: np.ndarray, out: Path) -> None:
+    """The periodogram as the figures draw it (raster.periodogram_image of analysis.periodogram), as a PNG."""
+    from addon.core.figures.raster import periodogram_image
+    from addon.core.measures.analysis import periodogram
+    from addon.core.render.exr_io import write_png
+
+    write_png(out, srgb8=periodogram_image(np.asarray(periodogram(points[:, :2])["image"]), 512))
 
 
 def plot_pcf(pcf: dict, out: Path, title: str) -> None:
@@ -140,6 +100,7 @@ if __name__ == "__main__":
                                                 "allowed)")
     p.add_argument("--toroidal", action="store_true", help="distances wrap around the unit square")
     p.add_argument("--pcf-plot", help="also draw the pair correlation function g(r) as this PNG (2-D)")
+    p.add_argument("--periodogram", help="also write the periodogram (2-D) as this PNG")
     p.add_argument("--domain", default="square", choices=("square", "disc"),
                    help="square (default) or disc: a set in the disc of radius 0.5 centred at (0.5, 0.5)")
     _cli.run(lambda args: main(args, p.prog), p)

@@ -25,6 +25,11 @@ DEFAULT_METHODS = ("random,jitter,nrooks,cmj,oa_bose,sobol,sobol:randomize=owen,
 
 
 def parse_row(text: str) -> tuple[str, dict]:
+    from addon.core.runs.request import points_row
+    from addon.core.samplers.decorrelation import is_points
+
+    if is_points(text):  # a user's own 2-D point set: its error at its one n (no slope)
+        return points_row(text.partition(":")[2]), {}
     name, *items = text.split(":")
     m = method(name)
     if not m.min_dim <= 2 <= m.max_dim:
@@ -40,14 +45,31 @@ def table(results: dict) -> str:
     lines = [f"| method | {head} | Pilleboue et al. 2015 (discontinuous / smooth) |",
              "|---|" + "---|" * (len(names) + 1)]
     for row, r in results["methods"].items():
-        cells = [f"{r[f]['slope']:.2f} ± {r[f]['slope_stderr']:.2f}" for f in names]
+        cells = [f"mse {r[f]['mse'][0]:.3g} at n = {r['n'][0]}" if r[f]["slope"] is None else
+                 f"{r[f]['slope']:.2f} ± {r[f]['slope_stderr']:.2f}" for f in names]
         published = PUBLISHED.get(row)
         lines.append(f"| {row} | " + " | ".join(cells) + " | "
                      + (f"{published[0]:g} / {published[1]:g}" if published else "–") + " |")
     return "\n".join(lines)
 
 
+def point_file_errors(row: str, problems: dict) -> dict:
+    """A point file's mean squared integration error per family at its n (one set: no seeds, no slope)."""
+    import numpy as np
+
+    from addon.core.samplers.point_files import load_point_file
+
+    x = load_point_file(row.partition(":")[2], label="--methods", dim=2)
+    out: dict = {"n": [len(x)]}
+    for name, (q, exact) in problems.items():
+        e = FAMILIES[name].value(x, q).mean(axis=1) - exact
+        out[name] = {"mse": [float(np.mean(e * e))], "slope": None, "slope_stderr": None}
+    return out
+
+
 def main(args) -> int:
+    from addon.core.samplers.decorrelation import is_points
+
     rows = [parse_row(r) for r in _cli.parse_list(args.methods, "--methods")]
     lo = _cli.check_int(args.min_log2, "--min-log2", 0, 20)
     hi = _cli.check_int(args.max_log2, "--max-log2", lo + 1, 20)
@@ -61,8 +83,9 @@ def main(args) -> int:
     bar = _cli.progress_bar(len(rows), "integrate", "method", quiet=args.quiet)
     for (name, params), text in zip(rows, _cli.parse_list(args.methods, "--methods")):
         start, cpu = time.perf_counter(), time.process_time()
-        results["methods"][text] = {"method": name, "params": params,
-                                    **convergence(name, ns, seeds, problems, **params),
+        fit = point_file_errors(name, problems) if is_points(name) else convergence(name, ns, seeds, problems,
+                                                                                       **params)
+        results["methods"][text] = {"method": name, "params": params, **fit,
                                     "seconds": round(time.perf_counter() - start, 2),
                                     "cpu_seconds": round(time.process_time() - cpu, 2)}
         bar.update()
