@@ -433,6 +433,44 @@ class SAMPLING_OT_classroom_open(PresetOperator, bpy.types.Operator):
         return {"FINISHED"}
 
 
-classes = (SAMPLING_OT_add_pattern, SAMPLING_OT_regenerate_pattern, SAMPLING_OT_measure_pattern,
-           SAMPLING_OT_add_gallery, SAMPLING_OT_add_alias_scene, SAMPLING_OT_render, SAMPLING_OT_render_comparison,
-           SAMPLING_OT_build_board, SAMPLING_OT_export_board, SAMPLING_OT_classroom, SAMPLING_OT_classroom_open)
+class SAMPLING_OT_import_points(bpy.types.Operator):
+    """Import your own point set (.npy or .csv, as ./scripts/lab analyze reads it) as a pattern object; render it
+    with --method points:FILE"""
+
+    bl_idname = "sampling.import_points"
+    bl_label = "Import Points"
+    bl_options = {"REGISTER", "UNDO"}
+
+    filepath: bpy.props.StringProperty(subtype="FILE_PATH", options={"SKIP_SAVE"})
+    filter_glob: bpy.props.StringProperty(default="*.npy;*.csv", options={"HIDDEN"})
+
+    def invoke(self, context, event):
+        context.window_manager.fileselect_add(self)
+        return {"RUNNING_MODAL"}
+
+    @reports_errors
+    def execute(self, context):
+        from pathlib import Path
+
+        from ..core.samplers.point_files import file_sha256, load_point_file
+        from .pointcloud import pattern_object
+
+        if not self.filepath:
+            raise ValueError("filepath: choose a .npy or .csv point set")
+        points = load_point_file(bpy.path.abspath(self.filepath), label="filepath", max_points=1 << 20)
+        path = Path(bpy.path.abspath(self.filepath))
+        obj = pattern_object(points, name=f"Points {path.stem}", scene=context.scene)
+        obj["sampling_lab_points_file"] = str(path)  # the run row: points:FILE, identified by its content
+        obj["sampling_lab_points_sha256"] = file_sha256(path)
+        for other in context.view_layer.objects:
+            other.select_set(False)
+        obj.select_set(True)
+        context.view_layer.objects.active = obj
+        self.report({"INFO"}, f"imported {len(points)} {points.shape[1]}-D points from {path} as {obj.name}")
+        return {"FINISHED"}
+
+
+classes = (SAMPLING_OT_add_pattern, SAMPLING_OT_import_points, SAMPLING_OT_regenerate_pattern,
+           SAMPLING_OT_measure_pattern, SAMPLING_OT_add_gallery, SAMPLING_OT_add_alias_scene, SAMPLING_OT_render,
+           SAMPLING_OT_render_comparison, SAMPLING_OT_build_board, SAMPLING_OT_export_board, SAMPLING_OT_classroom,
+           SAMPLING_OT_classroom_open)

@@ -81,6 +81,7 @@ def draw_pattern(layout, s, obj=None) -> None:
         if "sampling_lab_measures" not in obj:
             row.operator(ops.SAMPLING_OT_measure_pattern.bl_idname)
     col.operator(ops.SAMPLING_OT_add_pattern.bl_idname, icon="POINTCLOUD_DATA")
+    col.operator(ops.SAMPLING_OT_import_points.bl_idname, icon="IMPORT")
     col.operator(ops.SAMPLING_OT_add_gallery.bl_idname, icon="IMGDISPLAY")
     gallery = getattr(obj, "sampling_lab_gallery", None) if obj is not None else None
     if gallery is not None and gallery.live:
@@ -162,8 +163,9 @@ class RENDER_PT_sampling_render(bpy.types.Panel):
 
 
 def add_menu(self, context):
-    """View3D > Add: Add Sampling Pattern, Add Pattern Gallery."""
+    """View3D > Add: Add Sampling Pattern, Import Points, Add Pattern Gallery."""
     self.layout.operator(ops.SAMPLING_OT_add_pattern.bl_idname, icon="POINTCLOUD_DATA")
+    self.layout.operator(ops.SAMPLING_OT_import_points.bl_idname, icon="IMPORT")
     self.layout.operator_menu_enum(ops.SAMPLING_OT_add_gallery.bl_idname, "family", icon="IMGDISPLAY")
 
 
