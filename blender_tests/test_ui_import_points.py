@@ -22,3 +22,31 @@ def test_import_points_makes_a_pattern_object_and_refuses_a_bad_file(installed_a
     with pytest.raises(RuntimeError, match=r"line 3: 'nope' is not a number"):
         bpy.ops.sampling.import_points(filepath=str(tmp_path / "bad.csv"))
     assert len(bpy.data.objects) == before  # nothing made
+
+
+def test_the_pattern_panel_shows_the_frontier_measures(installed_addon, fresh_blender):
+    """Add Sampling Pattern stores psa's effective Nyquist and oscillation, the t-value and the diaphony of the
+    pattern beside its discrepancies (addon.core.measures.frontier, the same numbers analyze prints)."""
+    import importlib
+    import json
+
+    from conftest import ADDON_MODULE, RecordingLayout
+
+    from addon.core.measures.frontier import frontier_measures
+    from addon.core.samplers.registry import generate
+
+    bpy = fresh_blender
+    s = bpy.context.scene.sampling_lab
+    s.method, s.count, s.dim = "sobol_owen", 256, 2
+    assert bpy.ops.sampling.add_pattern() == {"FINISHED"}
+    obj = bpy.context.view_layer.objects.active
+    stored = json.loads(obj["sampling_lab_measures"])
+    want = frontier_measures(generate("sobol_owen", 256, dim=2, seed=s.seed))
+    for key in ("effective_nyquist", "oscillation", "t_value", "diaphony"):
+        assert stored[key] == pytest.approx(want[key], rel=1e-12), key
+    assert stored["t_value"] == 0  # Owen-scrambled Sobol' is a (0, 8, 2)-net
+    panels = importlib.import_module(f"{ADDON_MODULE}.blender.panels")
+    drawn: list = []
+    panels.draw_pattern(RecordingLayout(drawn), s, obj)
+    assert any(str(d).startswith("effective Nyquist (psa): ") for d in drawn)
+    assert any(str(d) == "t of the (t, m, 2)-net: 0" for d in drawn)

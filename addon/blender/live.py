@@ -160,16 +160,24 @@ def set_overlay(obj, pts, boxes) -> None:
 
 
 def store_measures(obj, whole: np.ndarray, up_to: int) -> bool:
-    """The pattern's L2 discrepancies as obj["sampling_lab_measures"] (shown by the panel) when it has at most
-    up_to points; otherwise none are kept (the panel offers Measure)."""
+    """The pattern's L2 discrepancies and the frontier measures (effective Nyquist and oscillation of its spectrum,
+    its t-value, its diaphony: addon.core.measures.frontier) as obj["sampling_lab_measures"] (shown by the panel)
+    when it has at most up_to points; otherwise none are kept (the panel offers Measure)."""
     from ..core.measures.analysis import l2_discrepancies
 
     if len(whole) > up_to:
         if "sampling_lab_measures" in obj:
             del obj["sampling_lab_measures"]
         return False
-    obj["sampling_lab_measures"] = json.dumps({"dim": int(whole.shape[1]), **l2_discrepancies(whole)})
+    from ..core.measures.frontier import frontier_measures
+
+    frontier = frontier_measures(whole)  # psa's effective Nyquist and oscillation (2-D), t (n = 2^m), diaphony
+    extra = {k: frontier[k] for k in FRONTIER_SHOWN if isinstance(frontier.get(k), (int, float))}
+    obj["sampling_lab_measures"] = json.dumps({"dim": int(whole.shape[1]), **l2_discrepancies(whole), **extra})
     return True
+
+
+FRONTIER_SHOWN = ("effective_nyquist", "oscillation", "t_value", "diaphony")
 
 
 _PENDING: dict[str, np.ndarray] = {}  # object name -> its newest points, waiting for the spectrum timer

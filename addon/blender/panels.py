@@ -15,6 +15,10 @@ from ..core.samplers.registry import METHODS
 from . import operators as ops
 from .properties import method_params, param_group, ui_params, use_name
 
+# What the Pattern panel calls each stored measure (the L2 discrepancies, then the frontier measures).
+MEASURE_LABELS = {**L2_LABELS, "effective_nyquist": "effective Nyquist (psa)", "oscillation": "oscillation (psa)",
+                  "t_value": "t of the (t, m, 2)-net", "diaphony": "diaphony (UTK-normalized)"}
+
 
 class SidebarPanel:
     """What every sidebar panel shares: the 3D view's N panel, tab Sampling."""
@@ -93,9 +97,9 @@ def draw_pattern(layout, s, obj=None) -> None:
     if stored:
         measured = json.loads(stored)
         box = col.box()
-        box.label(text=f"{obj.name} ({measured.pop('dim')}-D): discrepancies")
+        box.label(text=f"{obj.name} ({measured.pop('dim')}-D): discrepancies and spectrum")
         for key, value in measured.items():
-            box.label(text=f"{L2_LABELS[key]}: {value:.4g}")
+            box.label(text=f"{MEASURE_LABELS.get(key, key.replace('_', ' '))}: {value:.4g}")
 
 
 def draw_render(layout, s) -> None:

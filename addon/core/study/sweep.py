@@ -146,6 +146,8 @@ class StudyRecord:
     stream: int | None = None  # the method's stream version (None: Cycles' own sampler)
     blender: str | None = None  # Blender's version (Cycles points)
     pattern_wraparound_l2_discrepancy: float | None = None  # pattern_fields
+    pattern_effective_nyquist: float | None = None  # pattern_fields: psa's measures of the spp-point pattern
+    pattern_oscillation: float | None = None
     route: str | None = None  # request.route: twin, pattern camera, positions texture, camera shift, native, ...
     timed: bool | None = None  # False: an error-only seed (one render, its time not a median); None: before
 
@@ -267,24 +269,33 @@ def alias_energy(image: np.ndarray, reference: np.ndarray, spec) -> float | None
 
 
 PATTERN_MEASURE_MAX_SPP = 4096  # the wrap-around discrepancy is O(spp^2): cheap up to here
+PATTERN_SPECTRUM_MAX_SPP = 1024  # psa's spectrum measures: 0.15 s at 1024 points, 0.8 s at 4096
 
 
 def pattern_fields(name: str, spp: int, seed: int) -> dict:
-    """The point-set measure of a study row's pattern (spp points in 2-D, its default parameters): the wrap-around
-    L2 discrepancy, the toroidal one that suits a pixel tile (None above PATTERN_MEASURE_MAX_SPP or for Cycles)."""
+    """The point-set measures of a study row's pattern (spp points in 2-D, its default parameters): the wrap-around
+    L2 discrepancy, the toroidal one that suits a pixel tile (None above PATTERN_MEASURE_MAX_SPP or for Cycles), and
+    psa's effective Nyquist frequency and oscillation of its spectrum (measures.frontier; up to 1024 points)."""
     from ..measures.analysis import l2_discrepancy
     from ..samplers.decorrelation import is_points
     from ..samplers.point_files import load_point_file
     from ..samplers.registry import generate
 
     base = parse_row(name)[0]
+    none = {"pattern_wraparound_l2_discrepancy": None, "pattern_effective_nyquist": None, "pattern_oscillation": None}
     if base in CYCLES_ROWS or spp > PATTERN_MEASURE_MAX_SPP:
-        return {"pattern_wraparound_l2_discrepancy": None}
+        return none
     if is_points(base):
         points = load_point_file(base.partition(":")[2], dim=2)
     else:
         points = generate(base, spp, dim=2, seed=seed)
-    return {"pattern_wraparound_l2_discrepancy": l2_discrepancy(points, "wraparound")}
+    out = dict(none, pattern_wraparound_l2_discrepancy=l2_discrepancy(points, "wraparound"))
+    if spp <= PATTERN_SPECTRUM_MAX_SPP:
+        from ..measures.frontier import spectrum_measures
+
+        spectrum = spectrum_measures(points)
+        out.update(pattern_effective_nyquist=spectrum["effective_nyquist"], pattern_oscillation=spectrum["oscillation"])
+    return out
 
 
 def spectrum_fields(image: np.ndarray, reference: np.ndarray) -> dict:
