@@ -50,3 +50,24 @@ def test_the_pattern_panel_shows_the_frontier_measures(installed_addon, fresh_bl
     panels.draw_pattern(RecordingLayout(drawn), s, obj)
     assert any(str(d).startswith("effective Nyquist (psa): ") for d in drawn)
     assert any(str(d) == "t of the (t, m, 2)-net: 0" for d in drawn)
+
+
+def test_a_live_pattern_in_the_disc(installed_addon, fresh_blender):
+    """The pattern's Domain: the disc (Shirley & Chiu's concentric map, as generate(domain='disc') makes it), its
+    measures said to be of the preimage in the square."""
+    import json
+
+    from addon.core.samplers.registry import generate
+
+    bpy = fresh_blender
+    s = bpy.context.scene.sampling_lab
+    s.method, s.count, s.dim = "jitter", 64, 2
+    assert bpy.ops.sampling.add_pattern() == {"FINISHED"}
+    obj = bpy.context.view_layer.objects.active
+    obj.sampling_lab_pattern.domain = "disc"
+    co = np.zeros(64 * 3, np.float32)
+    obj.data.attributes["position"].data.foreach_get("vector", co)
+    xy = co.reshape(-1, 3)[:, :2]
+    assert np.allclose(xy, generate("jitter", 64, dim=2, seed=s.seed, domain="disc"), atol=1e-6)
+    assert (np.hypot(xy[:, 0] - 0.5, xy[:, 1] - 0.5) <= 0.5 + 1e-6).all()
+    assert json.loads(obj["sampling_lab_measures"])["measured_on"] == "preimage in the square"

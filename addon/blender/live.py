@@ -59,7 +59,7 @@ def pattern_points(g):
     the points as generated, overlay boxes or None). ValueError naming the setting at fault."""
     from ..core.figures import overlays
 
-    whole = generate(g.method, g.count, dim=g.dim, seed=g.seed, **method_params(g))
+    whole = generate(g.method, g.count, dim=g.dim, seed=g.seed, domain=g.domain, **method_params(g))
     pts = whole
     if g.project:
         pts = overlays.projection(whole, (int(g.projection[0]), int(g.projection[1])))
@@ -171,9 +171,16 @@ def store_measures(obj, whole: np.ndarray, up_to: int) -> bool:
         return False
     from ..core.measures.frontier import frontier_measures
 
+    g = getattr(obj, "sampling_lab_pattern", None)
+    disc = g is not None and getattr(g, "domain", "square") == "disc" and whole.shape[1] >= 2
+    if disc:  # a disc set is measured as analyze --domain disc does: the inverse concentric map's preimage
+        from ..core.samplers.domain import inverse_concentric
+
+        whole = inverse_concentric(whole)
     frontier = frontier_measures(whole)  # psa's effective Nyquist and oscillation (2-D), t (n = 2^m), diaphony
     extra = {k: frontier[k] for k in FRONTIER_SHOWN if isinstance(frontier.get(k), (int, float))}
-    obj["sampling_lab_measures"] = json.dumps({"dim": int(whole.shape[1]), **l2_discrepancies(whole), **extra})
+    obj["sampling_lab_measures"] = json.dumps({"dim": int(whole.shape[1]), **l2_discrepancies(whole), **extra,
+                                               **({"measured_on": "preimage in the square"} if disc else {})})
     return True
 
 

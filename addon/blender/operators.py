@@ -113,7 +113,8 @@ class SAMPLING_OT_add_pattern(bpy.types.Operator):
         if store_measures(obj, whole, MEASURE_UP_TO):
             measured = {k: v for k, v in json.loads(obj["sampling_lab_measures"]).items() if k != "dim"}
             self.report({"INFO"}, f"{obj.name}: " + ", ".join(f"{L2_LABELS.get(k, k.replace('_', ' '))} {v:.4g}"
-                                                              for k, v in measured.items()))
+                                                              for k, v in measured.items()
+                                                              if isinstance(v, (int, float))))
         else:
             self.report({"INFO"}, f"discrepancies: shown up to {MEASURE_UP_TO} points (./scripts/lab analyze "
                                   "measures any set)")

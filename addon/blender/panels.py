@@ -45,7 +45,7 @@ def draw_method_params(layout, s) -> None:
             layout.prop(group, p.name)
 
 
-PATTERN_FIELDS = ("method", "count", "dim", "seed")  # drawn first, then the method's own parameters
+PATTERN_FIELDS = ("method", "count", "dim", "seed", "domain")  # drawn first, then the method's own parameters
 RENDER_SETTINGS = ("spp", "time_samples", "mode", "filter", "filter_radius", "output_dir")
 
 
@@ -97,7 +97,9 @@ def draw_pattern(layout, s, obj=None) -> None:
     if stored:
         measured = json.loads(stored)
         box = col.box()
-        box.label(text=f"{obj.name} ({measured.pop('dim')}-D): discrepancies and spectrum")
+        on = measured.pop("measured_on", None)
+        box.label(text=f"{obj.name} ({measured.pop('dim')}-D): discrepancies and spectrum"
+                       + (f", of its {on}" if on else ""))
         for key, value in measured.items():
             box.label(text=f"{MEASURE_LABELS.get(key, key.replace('_', ' '))}: {value:.4g}")
 

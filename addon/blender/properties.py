@@ -178,7 +178,8 @@ def method_items() -> list[tuple[str, str, str, int]]:
     return items
 
 
-PATTERN_SETTINGS = ("method", "count", "dim", "seed", "params", "project", "projection", "overlay", "overlay_a")
+PATTERN_SETTINGS = ("method", "count", "dim", "seed", "params", "domain", "project", "projection", "overlay",
+                    "overlay_a")
 
 
 def pattern_annotations(update=None, method_params_type=None) -> dict:
@@ -201,6 +202,10 @@ def pattern_annotations(update=None, method_params_type=None) -> dict:
             ("NONE", "None", "No boxes"),
             ("INTERVALS", "Elementary Intervals", "The 2^-a x 2^-(m-a) boxes of a (0,m,2)-net of n = 2^m points"),
             ("STRATA", "Strata", "The sqrt(n) x sqrt(n) strata of a jittered grid")], **kw),
+        "domain": bpy.props.EnumProperty(name="Domain", default="square", items=[
+            ("square", "Unit Square", "The pattern in the unit square"),
+            ("disc", "Disc", "Dimensions 0, 1 in the disc of radius 0.5 centred at (0.5, 0.5): Shirley & Chiu's "
+                             "concentric map (strata survive); Poisson disk and best candidate natively")], **kw),
         "overlay_a": bpy.props.IntProperty(name="Interval Shape a", default=-1, min=-1, max=16,
                                            description="Boxes 2^-a wide and 2^-(m-a) high (-1: a = m // 2)", **kw),
     }
