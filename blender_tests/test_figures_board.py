@@ -109,7 +109,7 @@ def _grid_items(rows: int, methods: int, w: int, h: int):
     return bl.arrange(layout, res, {"reference": ref})
 
 
-TITLE = "edge  48x32: error = mean |image - reference| (twin, jitter 4096 spp), linear"
+TITLE = "edge  48x32: error = mean |image - reference| (twin, jitter 4096 spp), linear; one draw, seed 0"
 
 
 @settings(max_examples=30, deadline=None)

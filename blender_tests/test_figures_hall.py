@@ -24,7 +24,8 @@ def _scenes_items(scenes, methods, w=96, h=64):
            for k in layout["results"]}
     refs = {f"{s}/reference": bl.Item(f"{s}/reference", "reference", w, h,
                                       bl.reference_lines({"kind": "exact_box_integral"}, s)) for s in scenes}
-    title = f"{', '.join(scenes)}  {w}x{h}: error = mean |image - reference| (exact box integral), linear"
+    title = (f"{', '.join(scenes)}  {w}x{h}: error = mean |image - reference| (exact box integral), linear; "
+             "one draw, seed 0")
     return bl.arrange(layout, res, refs), title
 
 
@@ -39,7 +40,7 @@ def _grid_items(methods, spps, w=96, h=64, delta_e=1.18):
                                                          None))
            for k in layout["results"]}
     ref = bl.Item("reference", "reference", w, h, bl.reference_lines({"kind": "cycles_native_box", "spp": 4096}, None))
-    title = f"checkerboard  {w}x{h}: error = mean |image - reference| (Cycles BOX 4096 spp), linear"
+    title = f"checkerboard  {w}x{h}: error = mean |image - reference| (Cycles BOX 4096 spp), linear; one draw, seed 0"
     return bl.arrange(layout, res, {"reference": ref}), title
 
 
@@ -366,11 +367,18 @@ def test_handout_slide_mode_one_figure_per_screen_with_arrow_keys(tmp_path):
         browser.key("Escape", vk=27)
         shown = browser.eval(SHOWN)
         assert shown["mode"] == "page" and shown["ids"] == names
-        browser.call("Page.navigate", url=page.as_uri() + "#slide-4")
-        browser.call("Page.reload")
         import time
 
-        for _ in range(100):
+        # A fresh document at #slide-4 (a hash-only navigation followed by a reload races: the reload may load the
+        # URL from before the hash): leave for about:blank first, then open the page at the hash.
+        browser.call("Page.navigate", url="about:blank")
+        for _ in range(600):
+            if browser.eval("location.href") == "about:blank":
+                break
+            time.sleep(0.05)
+        browser.call("Page.navigate", url=page.as_uri() + "#slide-4")
+
+        for _ in range(600):  # up to 30 s: a loaded CI machine (two suites at once) reloads slowly
             if browser.eval("document.readyState === 'complete' && document.body.dataset.mode === 'slides'"):
                 break
             time.sleep(0.05)

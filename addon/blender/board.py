@@ -175,7 +175,10 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
     items = board_layout.arrange(layout, result_items, ref_items)
     h, w = next(iter(references.values())).shape[:2]
     kinds = ", ".join(sorted({board_layout.reference_lines(v, None)[1] for v in hows.values()}))
-    title = f"{layout['scene']}  {w}x{h}: error = mean |image - reference| ({kinds}), linear"
+    seeds = sorted({str(r.spec.get("seed", 0)) for r in by_name.values()})
+    # A comparison's numbers are one draw of each pattern (the study gives expected errors with intervals).
+    title = (f"{layout['scene']}  {w}x{h}: error = mean |image - reference| ({kinds}), linear; one draw, "
+             f"seed {', '.join(seeds)}")
     shared = error_scale == "shared"
     key = {"scale": "mean |error|, one scale" if shared else "mean |error|, per tile",
            "lo": "0", "hi": f"{vmax:.3g}" if shared else "tile max", "first": "order: first",
