@@ -92,16 +92,19 @@ def mse_interval(mses: Sequence[float], exact: bool = False) -> Interval:
     return Interval(int(v.size), mean, max(mean - half, 0.0), mean + half)
 
 
-def seeds_to_separate(a: Sequence[float], b: Sequence[float]) -> int | None:
+def seeds_to_separate(a: Sequence[float], b: Sequence[float], exact_a: bool = False,
+                      exact_b: bool = False) -> int | None:
     """About how many seeds per cell would make two cells' 95 % intervals disjoint, if their mean MSEs and
-    spreads stayed as measured (t ~ 2); None where the means are equal or a cell has one seed."""
+    spreads stayed as measured (t ~ 2); an exact cell has no spread. None where the means are equal or a cell that
+    is not exact has one seed."""
     va, vb = np.asarray(a, float), np.asarray(b, float)
-    if va.size < 2 or vb.size < 2:
+    if (va.size < 2 and not exact_a) or (vb.size < 2 and not exact_b):
         return None
     gap = abs(va.mean() - vb.mean())
     if gap <= 0:
         return None
-    need = (2.0 * (va.std(ddof=1) + vb.std(ddof=1)) / gap) ** 2
+    spread = (0.0 if exact_a else va.std(ddof=1)) + (0.0 if exact_b else vb.std(ddof=1))
+    need = (2.0 * spread / gap) ** 2
     return int(max(math.ceil(need), max(va.size, vb.size) + 1))
 
 

@@ -423,9 +423,12 @@ def order_lines(records: list[StudyRecord], spps=(4, 16, 64, 256)) -> list[str]:
                 else:
                     above_iv, above_rows = mine[i - 1]
                     if iv.overlaps(above_iv):
-                        need = st.seeds_to_separate([r.rmse ** 2 for r in above_rows], [r.rmse ** 2 for r in rows])
-                        rel = "= (one draw)" if need is None and (iv.n < 2 or above_iv.n < 2) else (
-                            f"= (~{need} seeds would separate)" if need is not None else "=")
+                        need = st.seeds_to_separate([r.rmse ** 2 for r in above_rows], [r.rmse ** 2 for r in rows],
+                                                    above_iv.exact, iv.exact)
+                        one = (iv.n < 2 and not iv.exact) or (above_iv.n < 2 and not above_iv.exact)
+                        rel = "= (one draw)" if need is None and one else (
+                            f"= (~{need} seeds would separate)" if need is not None and need <= 1000 else
+                            "= (over 1000 seeds would separate)" if need is not None else "=")
                     else:
                         rel, rank = "<", i + 1
                 blue = float(np.mean([r.error_blueness for r in rows]))
