@@ -246,7 +246,7 @@ def test_toy_method_reaches_ui_scripts_cli_and_study(toy_method, fresh_blender, 
     panels = importlib.import_module(f"{ADDON_MODULE}.blender.panels")
     drawn: list = []
     panels.VIEW3D_PT_sampling_pattern.draw(SimpleNamespace(layout=RecordingLayout(drawn)), bpy.context)
-    own = drawn[drawn.index("seed") + 1:drawn.index("project")]  # the method's parameters, then the display options
+    own = drawn[drawn.index("domain") + 1:drawn.index("project")]  # the method's parameters, then the display options
     assert own == ["spread", "use_reach", "reach", "wrap"]
     group.spread = 0.25
     assert bpy.ops.sampling.add_pattern() == {"FINISHED"}

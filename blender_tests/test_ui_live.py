@@ -152,8 +152,8 @@ def test_add_pattern_has_its_own_properties_for_adjust_last_operation(lab):
     np.testing.assert_array_equal(_positions(first)[:, :2],
                                   generate("halton", 100, seed=3, scramble=True).astype(np.float32))
     # Adjust Last Operation: the same call with the count changed
-    assert bpy.ops.sampling.add_pattern(method="halton", count=50, seed=3, params={"halton": {"scramble": True}}) \
-        == {"FINISHED"}
+    # (the method's parameters come from the scene's settings: Blender 4.5 takes no nested dict for a pointer)
+    assert bpy.ops.sampling.add_pattern(method="halton", count=50, seed=3) == {"FINISHED"}
     second = bpy.context.view_layer.objects.active
     g2 = second.sampling_lab_pattern
     assert second != first and (g2.count, g2.seed, g2.params.halton.scramble) == (50, 3, True)

@@ -2,7 +2,8 @@
 
   ./scripts/lab cluster scheduler                          # on one machine: prints "Scheduler at: tcp://HOST:8786"
   ./scripts/lab cluster worker tcp://HOST:8786             # on each machine with this checkout (one per core)
-  ./scripts/lab study --scheduler tcp://HOST:8786 --out out/study   # then from anywhere
+
+then, from anywhere, the study: `study --scheduler tcp://HOST:8786 --out out/study` (a verb of ./scripts/lab).
 
 Both are `dask scheduler` and `dask worker` (distributed's own command line) started with this checkout first on
 PYTHONPATH: the workers run the study's points, and the scheduler must import them too, to read the task graph.

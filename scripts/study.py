@@ -5,7 +5,7 @@
       --spp 1,4,16,64 --seeds 2 --workers 2 --out out/small              # a LocalCluster of 2 processes
   ./scripts/lab study ... --scheduler tcp://host:8786      # an existing Dask cluster
 
-Seeds: without --seeds the study is adaptive: every cell (scene, row, spp) starts with 4 seeds, and seeds are
+Seeds: without --seeds the study is adaptive: every cell (scene, row, spp) starts with 8 seeds, and seeds are
 added where the 95 % interval of its expected RMSE is wider than --precision (10 %) of it, up to --max-seeds (32);
 summary.md says where the cap was hit. --seeds N fixes N. Each seed is a new draw of the pattern and of its
 per-pixel decorrelation; a deterministic pattern in shared mode (regular) gets one seed: every seed would give the

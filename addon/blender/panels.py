@@ -98,8 +98,7 @@ def draw_pattern(layout, s, obj=None) -> None:
         measured = json.loads(stored)
         box = col.box()
         on = measured.pop("measured_on", None)
-        box.label(text=f"{obj.name} ({measured.pop('dim')}-D): discrepancies and spectrum"
-                       + (f", of its {on}" if on else ""))
+        box.label(text=f"{obj.name} ({measured.pop('dim')}-D): discrepancies" + (f", of its {on}" if on else ""))
         for key, value in measured.items():
             box.label(text=f"{MEASURE_LABELS.get(key, key.replace('_', ' '))}: {value:.4g}")
 

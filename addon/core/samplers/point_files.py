@@ -59,7 +59,8 @@ def _load_csv(path: Path, label: str, max_points: int) -> np.ndarray:
                                      f"{', '.join(c.strip() for c in cells)}")
                 rows.append(numbers)
                 if len(rows) > max_points:
-                    raise ValueError(f"{label}: {path} has more than {max_points} points; the limit is {max_points}")
+                    raise ValueError(f"{label}: {path} has more than {max_points} points; this use allows "
+                                     f"N <= {max_points}")
     except (UnicodeDecodeError, csv.Error) as exc:
         reason = " ".join(str(exc).split())[:160]
         raise ValueError(f"{label}: {path} is not a readable .csv point set ({reason})") from None
@@ -88,12 +89,13 @@ def load_point_file(path, *, label: str = "points", max_points: int = 1 << 20, d
             raise ValueError(f"{label}: {path} must hold a numeric (N, dim) array with N >= 1 and dim in [1, 64], "
                              f"got {points.dtype} {points.shape}")
         if len(points) > max_points:
-            raise ValueError(f"{label}: {path} has {len(points)} points; the limit is {max_points}")
+            raise ValueError(f"{label}: {path} has {len(points)} points; this use allows N <= {max_points}")
         points = points.astype(np.float64)
         bad = np.flatnonzero(~(np.isfinite(points) & (points >= 0) & (points <= 1)).all(axis=1))
         if bad.size:
-            raise ValueError(f"{label}: {path} point {int(bad[0])} (row {int(bad[0]) + 1}): coordinates must lie in "
-                             f"[0, 1], got {', '.join(f'{v:g}' for v in points[bad[0]])}")
+            row = "[" + ", ".join(repr(float(v)) for v in points[bad[0]]) + "]"
+            raise ValueError(f"{label}: {path}: coordinates must lie in [0, 1]; row {int(bad[0])} (counting from 0) "
+                             f"is {row}")
     if dim is not None and points.shape[1] != dim:
         raise ValueError(f"{label}: {path} holds {points.shape[1]}-D points; a render needs {dim}-D")
     return clamp_unit(points)

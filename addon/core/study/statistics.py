@@ -24,7 +24,8 @@ import numpy as np
 
 BOOTSTRAP = 2000  # resamples of a slope's or a ratio's bootstrap
 PRECISION = 0.10  # default goal: the RMSE interval's half-width at most this fraction of the RMSE
-MIN_SEEDS = 4  # draws of a cell before its interval is judged (3 degrees of freedom)
+MIN_SEEDS = 8  # draws of a cell before its interval is judged: with 4, a t-interval of skewed MSEs undercovered
+# (a Cycles study ranked jitter above random at 4 spp on 4 seeds of random; jitter never has the larger expected error)
 MAX_SEEDS = 32  # default cap of the adaptive study (--max-seeds)
 TIMED_SEEDS = 2  # the first seeds of a cell are timed (warm-up + repeats); later seeds measure error only
 
