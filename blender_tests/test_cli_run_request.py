@@ -74,6 +74,7 @@ def test_one_mode_rule_for_render_compare_and_study(tmp_path):
     assert json.loads((tmp_path / "s" / "run.json").read_text())["identity"]["spec"]["mode"] == "shift"
 
 
+@pytest.mark.slow
 def test_a_point_file_is_a_row_wherever_a_method_is(tmp_path):
     points = np.random.default_rng(4).random((16, 2))
     np.save(tmp_path / "mine.npy", points)
@@ -108,6 +109,7 @@ def test_a_point_file_is_a_row_wherever_a_method_is(tmp_path):
     ("0.1,0.2\n0.5,1.5\n", "line 2: coordinates must lie in [0, 1]"),
     ("0.1,0.2\n0.5,0.2,0.3\n", "line 2 has 3 values, the lines before it 2"),
 ])
+@pytest.mark.slow
 def test_a_bad_point_file_is_one_line_naming_its_first_bad_line_and_writes_nothing(tmp_path, text, said):
     (tmp_path / "bad.csv").write_text(text)
     for verb, args in (("render", ["--method", f"points:{tmp_path / 'bad.csv'}", "--scene", "edge", *TWIN]),

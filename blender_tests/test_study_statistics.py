@@ -119,6 +119,7 @@ def test_more_seeds_grows_until_the_precision_and_never_past_the_cap(spread, goa
     assert (want == 4) == (iv.half_width <= goal / 10 or cap <= 4)
 
 
+@pytest.mark.slow
 def test_a_default_study_ranks_jitter_below_random_on_an_edge_with_separated_intervals(tmp_path):
     """The adaptive default (no --seeds): at 16 and 64 spp jitter's interval lies below random's."""
     done = subprocess.run([sys.executable, str(ROOT / "scripts" / "study.py"), "--scenes", "edge", "--methods",
