@@ -197,14 +197,14 @@ def parse_params(items: list[str] | None) -> dict:
 
 
 def parse_int_list(text: str, name: str) -> list[int]:
-    """The core's list rule (addon.core.runs.request.parse_int_list): the UI refuses the same lists."""
+    """The core's list rule (addon.core.common.lists.parse_int_list): the UI refuses the same lists."""
     from addon.core.common.lists import parse_int_list as parse
 
     return _usage(parse, text, name)
 
 
 def parse_list(text: str, name: str) -> list[str]:
-    """Comma-separated names, none empty, no repeats (addon.core.runs.request.parse_list, as the UI)."""
+    """Comma-separated names, none empty, no repeats (addon.core.common.lists.parse_list, as the UI)."""
     from addon.core.common.lists import parse_list as parse
 
     return _usage(parse, text, name)

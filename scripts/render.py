@@ -111,14 +111,12 @@ def at_the_door(args) -> None:
         if getattr(args, key) is None:
             setattr(args, key, value)
     kind = row_kind(args.method)
-    if kind == "method":
-        args.mode = resolve_mode(args.method, args.mode)
-    elif kind == "points":
-        args.mode = args.mode or "shift"
-        from addon.core.samplers.point_files import load_point_file
+    if kind in ("method", "points"):
+        args.mode = resolve_mode(args.method, args.mode)  # the one mode rule (a point file: shift)
+    if kind == "points":
+        from addon.core.runs.request import point_count
 
-        args.spp_given, args.spp = args.spp, len(load_point_file(args.method.partition(":")[2], max_points=65536,
-                                                                 dim=2))
+        args.spp = point_count(args.method)  # main() refuses an --spp given that is not this count
 
 
 def main(args) -> int:

@@ -19,9 +19,9 @@ def parse_list(text: str, name: str) -> list[str]:
 
 
 def parse_int_list(text: str, name: str) -> list[int]:
+    """Comma-separated integers by the same rule (empty entries, repeats and overlong lists refused as names are)."""
+    values = parse_list(text, name)
     try:
-        return [int(v) for v in parse_list(text, name)]
-    except ValueError as exc:
-        if "expects comma-separated names" in str(exc) or "repeats" in str(exc) or "at most" in str(exc):
-            raise ValueError(str(exc).replace("names", "integers")) from None
+        return [int(v) for v in values]
+    except ValueError:
         raise ValueError(f"{name}: expects comma-separated integers, got {text!r}") from None

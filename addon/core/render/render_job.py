@@ -124,11 +124,10 @@ class RenderSpec:
     def points(self) -> np.ndarray:
         """points:FILE: the file's 2-D points, checked against points_sha256 where it is set (set it on first read:
         the run is identified by the file's content, and a file changed under a run is refused)."""
-        from ..samplers.point_files import file_sha256, load_point_file
+        from ..samplers.point_files import read_point_file
 
         path = self.method[len(POINTS):]
-        points = load_point_file(path, label="points", max_points=MAX_SPP, dim=2)
-        digest = file_sha256(Path(path))
+        points, digest = read_point_file(path, label="points", max_points=MAX_SPP, dim=2)
         if self.points_sha256 is None:
             self.points_sha256 = digest
         elif digest != self.points_sha256:

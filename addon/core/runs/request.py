@@ -21,7 +21,6 @@ DEFAULT_MODE = "shift"
 NATIVE = "cycles_native"  # Cycles' own sampler as a row of its own (Cycles evaluator only)
 IDENTITY = "cycles_identity"  # Cycles' own sampler through the identity OSL camera (Cycles evaluator only)
 CYCLES_ROWS = (NATIVE, IDENTITY)
-IN_SHADER_TABLE = 4096  # pattern_camera.MAX_TABLE: longer tables go through the texture path
 ROUTES = ("twin", "pattern camera", "positions texture", "camera shift", "native", "identity camera")
 
 
@@ -41,9 +40,9 @@ def resolve_mode(method_name: str, asked: str | None = None) -> str:
 def point_count(row: str) -> int:
     """points:FILE: how many 2-D points the file holds (its spp), the file checked (ValueError naming its first bad
     line)."""
-    from ..samplers.point_files import load_point_file
+    from ..samplers.point_files import read_point_file
 
-    return len(load_point_file(row.partition(":")[2], max_points=65536, dim=2))
+    return len(read_point_file(row.partition(":")[2], max_points=65536, dim=2)[0])
 
 
 def parse_row(name: str, evaluator: str | None = None) -> tuple[str, str | None, str | None]:
@@ -97,6 +96,7 @@ def draws_differ(method_name: str, mode: str, params: dict | None = None) -> boo
 
 def route(method_name: str, mode: str, spp: int, evaluator: str, params: dict | None = None) -> str:
     """The route a row's positions take to the evaluator (the evaluator's kind: "twin" or "cycles")."""
+    from ..render.render_job import IN_SHADER_TABLE  # the render job's own limit: one number decides the route
     from ..samplers.registry import METHODS
 
     if method_name == NATIVE:

@@ -99,3 +99,26 @@ def load_point_file(path, *, label: str = "points", max_points: int = 1 << 20, d
     if dim is not None and points.shape[1] != dim:
         raise ValueError(f"{label}: {path} holds {points.shape[1]}-D points; a render needs {dim}-D")
     return clamp_unit(points)
+
+
+_READ: dict[tuple, tuple[np.ndarray, str]] = {}  # (path, size, mtime, max_points, dim) -> (points, sha256)
+
+
+def read_point_file(path, *, label: str = "points", max_points: int = 1 << 20,
+                    dim: int | None = None) -> tuple[np.ndarray, str]:
+    """(points, sha256) of a point file, read once while its size and modification time stay the same (a run
+    validates and renders the same file several times); a copy of the points each call."""
+    path = Path(path)
+    try:
+        stat = path.stat()
+        key: tuple | None = (str(path.resolve()), stat.st_size, stat.st_mtime_ns, max_points, dim)
+    except OSError:
+        key = None  # load_point_file names what is wrong
+    if key is None or key not in _READ:
+        points = load_point_file(path, label=label, max_points=max_points, dim=dim)
+        found = (points, file_sha256(path))
+        if key is None:
+            return found[0].copy(), found[1]
+        _READ[key] = found
+    points, digest = _READ[key]
+    return points.copy(), digest
