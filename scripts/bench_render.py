@@ -86,6 +86,7 @@ def main(args) -> int:
     from addon.blender.evaluator import CyclesEvaluator
     from addon.blender.scene_builder import build_scene
     from addon.core.render.render_job import RenderSpec, run_render
+    from addon.core.runs.request import route
     from addon.core.scenes.scene_spec import load_scene
 
     spec = load_scene("checkerboard")
@@ -94,10 +95,11 @@ def main(args) -> int:
     if args.decompose:
         _cli.print_json(decompose(args, scene, args.size))
         return 0
-    # (mode, K, method): independent random is hashed in the camera; independent jitter reads a texture.
+    # (mode, K, method): independent random is hashed in the camera, independent sobol_owen is its camera
+    # kernel from one seed per pixel; independent jitter reads a table per pixel from the positions texture.
     cases = [(mode, k, "random" if mode == "independent" else "jitter") for k in (16, 64)
              for mode in ("shared", "shift", "rotate_shift", "independent")]
-    cases += [("independent", 64, "jitter"), ("shared", 256, "jitter")]
+    cases += [("independent", 64, "sobol_owen"), ("independent", 64, "jitter"), ("shared", 256, "jitter")]
     times = {case: [] for case in cases}
     native = {k: [] for k in {k for _, k, _ in cases}}
     split = {}
@@ -122,7 +124,8 @@ def main(args) -> int:
     pixels = args.size * args.size
     for mode, k, method in cases:
         ours, ref = statistics.median(times[(mode, k, method)]), statistics.median(native[k])
-        records.append({"mode": mode, "spp": k, "method": method, "ours_s": ours, "native_s": ref, "ratio": ours / ref,
+        records.append({"mode": mode, "spp": k, "method": method, "route": route(method, mode, k, "cycles"),
+                        "ours_s": ours, "native_s": ref, "ratio": ours / ref,
                         "ours_ns_per_sample": ours / (pixels * k) * 1e9,
                         "native_ns_per_sample": ref / (pixels * k) * 1e9,
                         "goal_ratio": 1.5 if mode == "shared" else (3.0 if k == 64 else None),

@@ -136,7 +136,7 @@ class CyclesEvaluator:
         self.timing = {"cycles": 0.0, "read": 0.0, "write_positions": 0.0}
         self._cameras = {}
         self._sources = {}
-        self._pattern_source = (None, "")
+        self._pattern_source = (None, "", None)
         self._native_spp: int | None = None  # the sample count of the last native render (persistent data)
 
     # -- set-up --------------------------------------------------------------------------
@@ -358,24 +358,42 @@ class CyclesEvaluator:
         """Passes start..stop-1 of a PixelPattern (shared/shift/rotate_shift) in one render whose
         camera computes every position itself: values (stop - start, H, W, 3)."""
         from ..core.samplers.decorrelation import seed_key
-        from .pattern_camera import MAX_TABLE, pattern_camera_source
+        from .pattern_camera import pattern_camera_source
 
-        in_shader = pattern.hashed or (pattern.table is not None and len(pattern.table) <= MAX_TABLE
-                                       and pattern.mode in ("shared", "shift", "rotate_shift"))
-        if not in_shader:
+        if pattern.camera is None:  # decorrelation.camera_route: the one rule of what the camera computes
             return self.render_passes(pattern.passes(start, stop), frame, subframe)
         b = stop - start
         tiles_x, tiles_y = self.tile_grid(b)
-        if self._pattern_source[0] is not pattern:  # generate the source once per run
-            self._pattern_source = (pattern, pattern_camera_source(pattern.table, pattern.mode))
-        source = self._pattern_source[1]
+        if self._pattern_source[0] is not pattern:  # generate the source (and a kernel's seeds) once per run
+            self._pattern_source = (pattern, pattern_camera_source(pattern.table, pattern.mode, pattern.kernel),
+                                    self._seed_texture(pattern))
+        source, seeds = self._pattern_source[1:]
         key_int = seed_key(pattern.seed)
         params = {"render_width": tiles_x * self.width, "render_height": tiles_y * self.height,
                   "base_width": self.width, "base_height": self.height, "tiles_x": tiles_x, "first_pass": start,
                   "pass_count": b, "seed_key": key_int - (1 << 32) if key_int >= 1 << 31 else key_int}
+        if seeds is not None:
+            params.update(seeds=str(seeds[0]), flip_v=int(seeds[1]),
+                          shuffle=int(bool(pattern.kernel_params.get("shuffle", True))))
         self._custom_camera("pattern", source, params)
         pixels = self._render_at(tiles_x * self.width, tiles_y * self.height, frame, subframe)
         return self._untile(pixels, b, tiles_x, tiles_y)
+
+    def _seed_texture(self, pattern):
+        """A kernel pattern's per-pixel seeds as an EXR (16-bit halves in R and G, rows top-down, a 2 x 2 block
+        a pixel where lookups blend), written once per run: (path, flip) or None without a kernel."""
+        if pattern.kernel is None:
+            return None
+        flip = compat.osl_texture_rows_bottom_up(_render_probe, write_positions_exr)
+        seeds = pattern.pixel_seeds
+        image = np.zeros(seeds.shape + (4,), dtype=np.float32)
+        image[..., 0], image[..., 1], image[..., 3] = seeds & 0xFFFF, seeds >> 16, 1.0
+        if flip:
+            image = image.repeat(2, axis=0).repeat(2, axis=1)
+        self.counter += 1
+        path = self.scratch / f"seeds_{self.counter}.exr"  # unique path: the texture cache is sticky
+        write_positions_exr(path, image)
+        return path, flip
 
     def render_passes(self, offsets: np.ndarray, frame=None, subframe=0.0) -> np.ndarray:
         """offsets (B, H, W, 2) per-pixel positions (x right, y down) -> values (B, H, W, 3)."""

@@ -6,10 +6,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..core.samplers.decorrelation import GOLDEN, SQUARE_SYMMETRIES
+from ..core.samplers import owen
+from ..core.samplers.decorrelation import GOLDEN, IN_SHADER_TABLE, SQUARE_SYMMETRIES
 
-MAX_TABLE = 4096
-MODE_CODES = {"shared": 0, "shift": 1, "rotate_shift": 2, "independent": 3}
+MAX_TABLE = IN_SHADER_TABLE
+MODE_CODES = {"shared": 0, "shift": 1, "rotate_shift": 2, "independent": 3, "kernel": 4}
 
 
 # The film cameras' frame (set by the evaluator from the scene camera's view_frame) and outputs.
@@ -54,9 +55,61 @@ def _floats(values) -> str:
     return ", ".join(f"{float(np.float32(v))!r}" for v in values)
 
 
-def pattern_camera_source(table: np.ndarray | None, mode: str) -> str:
+def _owen_sobol_kernel() -> tuple[str, str]:
+    """Burley 2020's shuffled, Owen-scrambled Sobol' (dims 1-2) of pass k from the pixel's seed, as
+    addon.core.samplers.owen.shuffled_scrambled_sobol computes it: (functions, body setting px, py).
+
+    No loop over index bits: the nested uniform scramble is reverse, Laine-Karras, reverse, and Sobol's
+    first two dimensions are the bit reversal and the reversal of the Pascal matrix mod 2 (Lucas: bit i of
+    the product is the XOR of the index bits whose positions contain i's bits), a superset transform in five
+    shift-and-xor steps; so each reversal pair cancels (test_render_camera_kernels.py checks it on numpy)."""
+    functions = f"""int rev32(int v) {{
+    int x = (lsr(v, 1) & 0x55555555) | ((v & 0x55555555) << 1);
+    x = (lsr(x, 2) & 0x33333333) | ((x & 0x33333333) << 2);
+    x = (lsr(x, 4) & 0x0F0F0F0F) | ((x & 0x0F0F0F0F) << 4);
+    x = (lsr(x, 8) & 0x00FF00FF) | ((x & 0x00FF00FF) << 8);
+    return lsr(x, 16) | (x << 16);
+}}
+int laine_karras(int v, int seed) {{
+    int x = v + seed;
+{"".join(f"    x = x ^ (x * {_int32(int(c))});{chr(10)}" for c in owen.LK_MULTIPLIERS)}    return x;
+}}
+int pascal_superset(int v) {{
+    int x = v ^ (lsr(v, 1) & 0x55555555);
+    x = x ^ (lsr(x, 2) & 0x33333333);
+    x = x ^ (lsr(x, 4) & 0x0F0F0F0F);
+    x = x ^ (lsr(x, 8) & 0x00FF00FF);
+    return x ^ lsr(x, 16);
+}}
+int hash_combine(int seed, int v) {{ return seed ^ (v + (seed << 6) + lsr(seed, 2)); }}
+// x / 2^32 rounded to the nearest float32 (as numpy's cast of the same value; hi + lo / 256 is exact before
+// its one rounding), then below 1 as clamp_unit keeps it.
+float unit_float(int x) {{ return min((lsr(x, 8) + (x & 255) / 256.0) / 16777216.0, 1.0 - 1.0 / 16777216.0); }}
+"""
+    h0, h1 = (_int32(int(owen.hash32(np.uint32(d)))) for d in (0, 1))
+    body = f"""        // The pixel's seed: two 16-bit halves in R and G, read at its texel's (or 2 x 2 block's) centre.
+        float seed_s = (col + 0.5) / base_width;
+        float seed_t = (row + 0.5) / base_height;
+        color texel = texture(seeds, seed_s, flip_v ? 1.0 - seed_t : seed_t, "interp", "closest", "wrap", "clamp",
+                              "width", 0.0);
+        int seed = (int)floor(texel[0] + 0.5) | ((int)floor(texel[1] + 0.5) << 16);
+        int index = shuffle ? rev32(laine_karras(rev32(k), seed)) : k;
+        px = unit_float(rev32(laine_karras(index, hash_combine(seed, {h0}))));
+        py = unit_float(rev32(laine_karras(pascal_superset(index), hash_combine(seed, {h1}))));
+"""
+    return functions, body
+
+
+KERNELS = {"owen_sobol": _owen_sobol_kernel}  # the registry's camera_kernel names
+
+
+def pattern_camera_source(table: np.ndarray | None, mode: str, kernel: str | None = None) -> str:
     """Shader source with the K x 2 table baked in as constants (one compile per run); without a
-    table (independent random) every (pixel, pass) is hashed instead."""
+    table (independent random) every (pixel, pass) is hashed instead; with a kernel (the registry's
+    camera_kernel) the method's own points are computed from each pixel's seed, read from a texture."""
+    functions, kernel_body = KERNELS[kernel]() if kernel is not None else ("", "")
+    if kernel is not None:
+        mode = "kernel"
     if table is None:
         table = np.zeros((1, 2))
     k = len(table)
@@ -72,10 +125,10 @@ int mix32(int v) {{
     x = x * {_int32(0x846CA68B)};
     return x ^ lsr(x, 16);
 }}
-shader pattern_camera(
+{functions}shader pattern_camera(
     int render_width = 1, int render_height = 1,
     int base_width = 1, int base_height = 1, int tiles_x = 1, int first_pass = 0, int pass_count = 1,
-    int seed_key = 0,
+    int seed_key = 0, string seeds = "", int flip_v = 0, int shuffle = 1,
 {FRAME_PARAMETERS})
 {{
     float table_x[{k}] = {{{_floats(table[:, 0])}}};
@@ -98,9 +151,10 @@ shader pattern_camera(
     }}
     int k = first_pass + slot;
     int mode = {MODE_CODES[mode]};
-    float px = mode == 3 ? 0.0 : table_x[k];
-    float py = mode == 3 ? 0.0 : table_y[k];
-    if (mode == 3) {{
+    float px = mode >= 3 ? 0.0 : table_x[k];
+    float py = mode >= 3 ? 0.0 : table_y[k];
+    if (mode == 4) {{
+{kernel_body}    }} else if (mode == 3) {{
         int h = mix32(mix32((row * base_width + col) ^ seed_key) ^ mix32(k * {_int32(GOLDEN)}));
         px = lsr(h, 8) / 16777216.0;
         py = lsr(mix32(h ^ {_int32(GOLDEN)}), 8) / 16777216.0;

@@ -44,7 +44,6 @@ MAX_FRAME = 1048574  # Blender clamps frames to [-1048574, 1048574]
 MAX_RENDER_BYTES = 2 << 30  # accumulator + one pass of positions and values
 BYTES_PER_PIXEL = 8 * 8 + 8 * 2 + 4 * 4
 MAX_SAMPLES = 1 << 35
-IN_SHADER_TABLE = 4096  # pattern_camera.MAX_TABLE: longer tables go through the texture path
 QUANTUM_SAMPLES = 1 << 18  # batch size (samples) where batches must be fixed: about 0.2 s through Cycles' texture path
 
 
@@ -314,8 +313,7 @@ def _render_loop(spec, evaluator, checkpoint, identity, interval, timing, acc, s
     # Values of a pass must not depend on the batch it was rendered in, or a resumed run would differ
     # in the last bits: true for the twin, Cycles' pattern camera and shared mode; Cycles' texture path
     # lays a batch out as tiles of one texture, so there batches are a fixed quantum, aligned.
-    in_shader = pattern.hashed or (pattern.table is not None and len(pattern.table) <= IN_SHADER_TABLE
-                                   and pattern.mode in ("shift", "rotate_shift"))
+    in_shader = pattern.camera is not None  # decorrelation.camera_route: the one rule
     batch_invariant = shared or (in_camera and in_shader) or getattr(
         evaluator, "batch_invariant", evaluator_identity(evaluator)["evaluator"] == "twin")
     quantum = max(1, min(max_batch, QUANTUM_SAMPLES // (spec.width * spec.height)))

@@ -96,8 +96,7 @@ def draws_differ(method_name: str, mode: str, params: dict | None = None) -> boo
 
 def route(method_name: str, mode: str, spp: int, evaluator: str, params: dict | None = None) -> str:
     """The route a row's positions take to the evaluator (the evaluator's kind: "twin" or "cycles")."""
-    from ..render.render_job import IN_SHADER_TABLE  # the render job's own limit: one number decides the route
-    from ..samplers.registry import METHODS
+    from ..samplers.decorrelation import camera_route  # the pattern camera's one rule: one place decides
 
     if method_name == NATIVE:
         return "native"
@@ -107,11 +106,7 @@ def route(method_name: str, mode: str, spp: int, evaluator: str, params: dict | 
         return "twin"
     if mode == "shared":
         return "camera shift"
-    m = METHODS.get(method_name)  # None: a point file
-    hashed = m is not None and mode == "independent" and m.hashed_in_camera and not params
-    if hashed or (mode in ("shift", "rotate_shift") and spp <= IN_SHADER_TABLE):
-        return "pattern camera"
-    return "positions texture"
+    return "pattern camera" if camera_route(method_name, mode, spp, 2, params) else "positions texture"
 
 
 # -- the run request ----------------------------------------------------------------------------------------------

@@ -27,6 +27,7 @@ POINTS = "points:"  # a row "points:FILE": a user's own point set (point_files.p
 
 def is_points(name) -> bool:
     return isinstance(name, str) and name.startswith(POINTS)
+IN_SHADER_TABLE = 4096  # the pattern camera bakes tables of up to this many points; longer ones go by texture
 MAX_POSITIONS = 200_000_000  # H*W*K*dim float64 values held at once (1.6 GB), independent mode
 GOLDEN = 0x9E3779B9
 
@@ -72,6 +73,24 @@ def sample_hashes(height: int, width: int, key, start: int, stop: int, dim: int)
     return out
 
 
+def camera_route(name: str, mode: str, spp: int, dim: int = 2, params: dict | None = None) -> str | None:
+    """The one rule of how Cycles' pattern camera gets a run's positions without a positions texture:
+    "hash" (independent uniforms hashed per pixel and pass), "kernel" (the method's own camera kernel from
+    one seed per pixel), "table" (one baked table, shifted or symmetrized per pixel), or None (the
+    positions texture: a table per pixel, a screen-wide sequence, or a table over IN_SHADER_TABLE)."""
+    if is_points(name):
+        return "table" if mode in ("shift", "rotate_shift") and spp <= IN_SHADER_TABLE else None
+    m = method(name)
+    if mode == "independent" and dim <= 2:
+        if m.hashed_in_camera and not params:
+            return "hash"
+        if m.camera_kernel is not None and dim == 2:
+            return "kernel"
+    if mode in ("shift", "rotate_shift") and spp <= IN_SHADER_TABLE:
+        return "table"
+    return None
+
+
 def check_mode(mode: str) -> str:
     if mode not in MODES:
         raise ValueError(f"mode: unknown {mode!r}; allowed: {', '.join(MODES)}")
@@ -95,6 +114,9 @@ class PixelPattern:
         self.full: np.ndarray | None = None
         self.screen = None
         self.table: np.ndarray | None = None
+        self.kernel: str | None = None  # the pattern camera's kernel (camera_route "kernel"), with pixel_seeds
+        self.camera = camera_route(name, mode, spp, dim, params)  # how the pattern camera computes them, or None
+        self.pixel_seeds: np.ndarray | None = None
         if is_points(name):  # a user's point file: one table, spread over the pixels like any table
             if mode not in TABLE_MODES:
                 raise ValueError(f"mode: a point file is one pattern; {mode} needs a new pattern per pixel or one "
@@ -105,7 +127,7 @@ class PixelPattern:
             self._table_modes(np.asarray(table, dtype=np.float64)[:, :dim])
             return
         m = method(name)
-        self.hashed = mode == "independent" and m.hashed_in_camera and dim <= 2 and not params
+        self.hashed = self.camera == "hash"
         if self.hashed:
             # Independent uniform samples: each (pixel, pass) hashed, so the film camera can compute
             # them too. 24 random bits per coordinate (6e-8 of a pixel).
@@ -121,6 +143,14 @@ class PixelPattern:
 
             self.screen = ZSobolPattern(height, width, spp, dim, self.seed, m.at_index)
             self.table = None
+            return
+        if self.camera == "kernel":
+            # One seed per pixel, drawn as generate_many draws them, so passes() equals its rows bit for bit.
+            assert m.pixel_seeds is not None and m.at_seeds is not None, f"{name}: a camera kernel needs both"
+            self.kernel_params = check_params(m, params)
+            self.kernel, self._at_seeds = m.camera_kernel, m.at_seeds
+            self.pixel_seeds = np.asarray(m.pixel_seeds(np.random.default_rng([self.seed, 2]), height * width),
+                                          dtype=np.uint32).reshape(height, width)
             return
         if mode == "independent":
             if m.deterministic and not params.get("scramble"):
@@ -151,6 +181,12 @@ class PixelPattern:
             return sample_hashes(self.height, self.width, self.key, start, stop, self.dim)
         if self.screen is not None:
             return clamp_unit(self.screen.passes(start, stop))
+        if self.kernel is not None:
+            assert self.pixel_seeds is not None
+            index = np.arange(start, stop, dtype=np.uint32)[None, :]
+            pts = self._at_seeds(index, self.dim, self.pixel_seeds.reshape(-1, 1), **self.kernel_params)
+            return clamp_unit(np.ascontiguousarray(np.moveaxis(pts, 1, 0)).reshape(stop - start, self.height,
+                                                                                      self.width, self.dim))
         if self.full is not None:
             return np.ascontiguousarray(np.moveaxis(self.full[:, :, start:stop], 2, 0))
         table = self.table[start:stop]  # (B, dim)

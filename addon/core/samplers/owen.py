@@ -63,7 +63,7 @@ def _direction_numbers() -> np.ndarray:
 
 DIRECTIONS = _direction_numbers()
 
-_LK_MULTIPLIERS = tuple(np.uint32(c) for c in (0x6C50B47C, 0xB82F1E52, 0xC7AFE638, 0x8D22F6E6))
+LK_MULTIPLIERS = _LK_MULTIPLIERS = tuple(np.uint32(c) for c in (0x6C50B47C, 0xB82F1E52, 0xC7AFE638, 0x8D22F6E6))
 _REVERSE_STEPS = tuple((np.uint32(s), np.uint32(m)) for s, m in ((1, 0x55555555), (2, 0x33333333), (4, 0x0F0F0F0F)))
 _BLOCK = 1 << 16  # uint32 lanes (points x dimensions) per block: 256 KiB arrays, near the L2 cache (fastest here)
 _TABLE_BITS = 11  # the GF(2) matrix product looks up 11 index bits at a time (3 lookups of 2048 rows)
@@ -252,8 +252,13 @@ def sobol_owen(n, dim, rng, shuffle=True):
 
 def sobol_owen_many(n, dim, rng, count, shuffle=True):
     """count independent sequences (one seed each: the per-pixel shuffle of the independent mode)."""
-    seeds = seeds_from(rng, count)
-    return shuffled_scrambled_sobol(np.arange(n, dtype=np.uint32)[None, :], dim, seeds[:, None], shuffle)
+    return sobol_owen_at_seeds(np.arange(n, dtype=np.uint32)[None, :], dim, seeds_from(rng, count)[:, None], shuffle)
+
+
+def sobol_owen_at_seeds(index, dim, seeds, shuffle=True):
+    """Points index of the sequences with these seeds (broadcast): sobol_owen_many's rows at any index, as
+    the pattern camera computes them from one seed per pixel (addon/blender/pattern_camera.py)."""
+    return shuffled_scrambled_sobol(index, dim, seeds, shuffle)
 
 
 def sobol_owen_at(index, dim: int, seed: int) -> np.ndarray:

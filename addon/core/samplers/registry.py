@@ -108,6 +108,12 @@ class Method:
     # Independent uniform samples: in independent mode each (pixel, pass) is hashed, by numpy and by the
     # pattern camera alike, instead of a table per pixel (2-D, default parameters).
     hashed_in_camera: bool = False
+    # Independent mode computed inside the pattern camera from one 32-bit seed per pixel (2-D): the name of
+    # the camera's kernel (addon/blender/pattern_camera.py), the seeds (rng, count) -> uint32 as ``many`` draws
+    # them, and (indices, dim, seeds, **params) -> points, equal to ``many``'s (count, n, dim) rows.
+    camera_kernel: str | None = None
+    pixel_seeds: Callable | None = None
+    at_seeds: Callable | None = None
     in_default_study: bool = True  # part of the study's default method list
     max_n: int = MAX_POINTS  # largest n whose time and memory stay bounded (best candidate grows faster than n)
     stream: int = 1  # the version of its points: raised when the same seed and parameters give other bits,
@@ -129,6 +135,7 @@ class Method:
             "deterministic": self.deterministic, "progressive": self.progressive,
             "min_dim": self.min_dim, "max_dim": self.max_dim, "n_rule": self.n_rule, "family": self.family,
             "default_mode": self.default_mode, "hashed_in_camera": self.hashed_in_camera,
+            "camera_kernel": self.camera_kernel,
             "in_default_study": self.in_default_study,
             "domains": list(_domain.DOMAINS) if self.max_dim >= 2 else ["square"],
             "disc": "native" if self.disc is not None else "concentric map",
@@ -255,7 +262,8 @@ METHODS: dict[str, Method] = {m.name: m for m in [
            _owen.sobol_owen, params=(Param("shuffle", bool, True, description="scramble the index too "
                                            "(Burley's shuffling: a different Sobol' block per seed)"),),
            progressive=True, max_dim=_owen.MAX_DIM, family="low-discrepancy", many=_owen.sobol_owen_many,
-           at_index=_owen.sobol_owen_at,
+           at_index=_owen.sobol_owen_at, camera_kernel="owen_sobol", pixel_seeds=_owen.seeds_from,
+           at_seeds=_owen.sobol_owen_at_seeds,
            default_mode="independent",  # per-pixel seeds (Burley): a shift on top would break the nets
            look_for=(
                "every 2^m prefix a (0,m,2)-net (one point per elementary box) with no structure left "
