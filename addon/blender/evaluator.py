@@ -396,18 +396,38 @@ class CyclesEvaluator:
         return path, flip
 
     def render_passes(self, offsets: np.ndarray, frame=None, subframe=0.0) -> np.ndarray:
-        """offsets (B, H, W, 2) per-pixel positions (x right, y down) -> values (B, H, W, 3)."""
+        """offsets (B, H, W, 2) per-pixel positions (x right, y down) -> values (B, H, W, 3): the B passes as
+        tiles of one render through the passes camera, whose texture holds only the offsets, two a texel."""
+        from .pattern_camera import passes_camera_source
+
         b, h, w = offsets.shape[:3]
         tiles_x, tiles_y = self.tile_grid(b)
         slots = tiles_x * tiles_y
-        grid_off = np.full((slots, h, w, 2), 0.5)
+        grid_off = np.full((slots, h, w, 2), 0.5, dtype=np.float32)
         grid_off[:b] = offsets
-        grid_off = grid_off.reshape(tiles_y, tiles_x, h, w, 2).transpose(0, 2, 1, 3, 4)
-        cols, rows = np.meshgrid(np.arange(w), np.arange(h))
-        grid_xy = np.broadcast_to(np.stack([cols, rows], axis=-1)[None, :, None], (tiles_y, h, tiles_x, w, 2))
-        values = self.render_points(grid_xy.reshape(-1, 2), grid_off.reshape(-1, 2), frame, subframe,
-                                    layout=(tiles_x * w, tiles_y * h))
-        return self._untile(values.reshape(tiles_y * h, tiles_x * w, -1), b, tiles_x, tiles_y)
+        width, height = tiles_x * w, tiles_y * h
+        rows = grid_off.reshape(tiles_y, tiles_x, h, w, 2).transpose(0, 2, 1, 3, 4).reshape(height, width, 2)
+        t = time.perf_counter()
+        texels_x = (width + 1) // 2
+        flip = compat.osl_texture_rows_bottom_up(_render_probe, write_positions_exr)
+        block = 2 if flip else 1  # 2x2 equal texels a texel where lookups blend (compat difference 4)
+        tex = np.zeros((height, texels_x * 2, 2), dtype=np.float32)
+        tex[:, :width] = rows
+        tex = tex.reshape(height, texels_x, 4)
+        if block > 1:
+            tex = tex.repeat(block, axis=0).repeat(block, axis=1)
+        self.counter += 1
+        tex_path = self.scratch / f"passes_{self.counter}.exr"  # unique path: the texture cache is sticky
+        write_positions_exr(tex_path, tex)
+        self.timing["write_positions"] += time.perf_counter() - t
+        self._custom_camera("passes", passes_camera_source(), {
+            "positions": str(tex_path), "flip_v": int(flip), "render_width": width,
+            "render_height": height, "base_width": w, "base_height": h})
+        try:
+            values = self._render_at(width, height, frame, subframe)
+        finally:
+            tex_path.unlink(missing_ok=True)
+        return self._untile(values, b, tiles_x, tiles_y)
 
     def render_shared(self, offset, frame=None, subframe=0.0) -> np.ndarray:
         """One pass with the same offset (x right, y down) in every pixel, via the camera shift."""

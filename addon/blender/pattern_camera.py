@@ -46,6 +46,43 @@ def pinhole_camera_source() -> str:
 """
 
 
+def passes_camera_source() -> str:
+    """An OSL camera for a batch of per-pixel passes read from a positions texture that holds only the
+    in-pixel offsets, two positions a texel: render pixel X's offset is in texel X // 2, in R, G (X even) or
+    B, A (X odd); the pixel index comes from the raster position, tile by tile, as in the pattern camera.
+    Half the texels of the film camera's (pixel, offset) texture for the same film points, same arithmetic."""
+    return f"""shader passes_camera(
+    string positions = "", int flip_v = 0,
+    int render_width = 1, int render_height = 1, int base_width = 1, int base_height = 1,
+{FRAME_PARAMETERS})
+{{
+    point raster = camera_shader_raster_position();
+    int X = (int)floor(raster[0] * render_width);
+    int Y = (int)floor((1.0 - raster[1]) * render_height);
+    int col = X - (X / base_width) * base_width;
+    int row = Y - (Y / base_height) * base_height;
+    int texels_x = (render_width + 1) / 2;
+    // Each texel's centre (or its 2 x 2 block's, where lookups blend: compat difference 4).
+    float s = ((X / 2) + 0.5) / texels_x;
+    float t = (Y + 0.5) / render_height;
+    float a = 0.0;
+    color texel = texture(positions, s, flip_v ? 1.0 - t : t, "interp", "closest", "wrap", "clamp",
+                          "width", 0.0, "alpha", a);
+    float px = (X & 1) ? texel[2] : texel[0];
+    float py = (X & 1) ? a : texel[1];
+    vector film = vector(origin_x + col * step_x_x + px * step_x_x + row * step_y_x + py * step_y_x,
+                         origin_y + col * step_x_y + px * step_x_y + row * step_y_y + py * step_y_y,
+                         origin_z + col * step_x_z + px * step_x_z + row * step_y_z + py * step_y_z);
+    if (orthographic) {{
+        position = point(film[0], film[1], 0.0);
+        direction = vector(0, 0, 1);
+    }} else {{
+        direction = normalize(film);
+    }}
+}}
+"""
+
+
 def _int32(value: int) -> int:
     value &= 0xFFFFFFFF
     return value - (1 << 32) if value >= 1 << 31 else value
