@@ -6,6 +6,7 @@ numpy, step for step, and must give the same 32-bit fractions. Through Cycles, t
 the positions texture's for the same positions."""
 
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -112,3 +113,24 @@ def test_the_kernel_through_cycles_equals_the_positions_texture(fresh_blender):
     with TwinEvaluator(spec) as ev:
         twin = finish(run_render(run, ev)).image
     assert np.abs(cycles - twin).max() < 0.02
+
+
+@pytest.mark.blender
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.floats(0.0, 1.0), min_size=1, max_size=50), st.floats(0.0, 1.0), st.floats(0.0, 1.0))
+def test_texture_offsets_are_integers_that_survive_a_blend(offsets, fx, fy):
+    """The positions textures hold offsets as integers below 2^20 (units of 2^-20 px): the nearest unit (below 1),
+    and a bilinear blend of four equal float32 texels, lerped in float32, rounds back to the same integer."""
+    from addon.blender.pattern_camera import OFFSET_SCALE, quantized_offsets
+
+    x = np.asarray(offsets)
+    q = quantized_offsets(x)
+    assert np.all(q == np.floor(q)) and q.min() >= 0 and q.max() < OFFSET_SCALE
+    assert np.all(np.abs(q / OFFSET_SCALE - np.minimum(x, 1 - 1 / OFFSET_SCALE)) <= 0.5 / OFFSET_SCALE + 1e-12)
+    f32 = np.float32
+    fx, fy, one = f32(fx), f32(fy), f32(1)
+    row = (one - fx) * q + fx * q  # each lerp's products rounded, as a texture unit's arithmetic
+    blend = (one - fy) * row + fy * row
+    assert np.array_equal(np.floor(blend + f32(0.5)), q)
+    with pytest.raises(ValueError, match="offsets"):
+        quantized_offsets(np.array([0.5, 1.25]))

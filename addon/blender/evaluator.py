@@ -305,9 +305,11 @@ class CyclesEvaluator:
         w, h = layout
         if w * h < n:
             raise ValueError("layout: too small for the points")
+        from .pattern_camera import quantized_offsets
+
         tex = np.zeros((h * w, 4), dtype=np.float32)
         tex[:n, 0:2] = pixel_xy
-        tex[:n, 2:4] = offsets
+        tex[:n, 2:4] = quantized_offsets(offsets)
         t = time.perf_counter()
         self.counter += 1
         tex_path = self.scratch / f"positions_{self.counter}.exr"  # unique path: the texture cache is sticky
@@ -398,7 +400,7 @@ class CyclesEvaluator:
     def render_passes(self, offsets: np.ndarray, frame=None, subframe=0.0) -> np.ndarray:
         """offsets (B, H, W, 2) per-pixel positions (x right, y down) -> values (B, H, W, 3): the B passes as
         tiles of one render through the passes camera, whose texture holds only the offsets, two a texel."""
-        from .pattern_camera import passes_camera_source
+        from .pattern_camera import passes_camera_source, quantized_offsets
 
         b, h, w = offsets.shape[:3]
         tiles_x, tiles_y = self.tile_grid(b)
@@ -412,7 +414,7 @@ class CyclesEvaluator:
         flip = compat.osl_texture_rows_bottom_up(_render_probe, write_positions_exr)
         block = 2 if flip else 1  # 2x2 equal texels a texel where lookups blend (compat difference 4)
         tex = np.zeros((height, texels_x * 2, 2), dtype=np.float32)
-        tex[:, :width] = rows
+        tex[:, :width] = quantized_offsets(rows)
         tex = tex.reshape(height, texels_x, 4)
         if block > 1:
             tex = tex.repeat(block, axis=0).repeat(block, axis=1)

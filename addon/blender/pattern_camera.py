@@ -46,11 +46,25 @@ def pinhole_camera_source() -> str:
 """
 
 
+# Texture offsets in units of 2^-20 px: integers below 2^20, which a bilinear blend of equal float32 texels (a few
+# ulps off, 2.4e-7 relative) leaves within 0.25 of themselves, so rounding recovers them.
+OFFSET_SCALE = 1 << 20
+
+
+def quantized_offsets(offsets: np.ndarray) -> np.ndarray:
+    """In-pixel offsets [0, 1] as float32 integers in [0, 2^20) (units of 2^-20 px, nearest): what the film and
+    passes cameras read back exactly on every line, even where 2 x 2 blocks of equal texels get blended."""
+    offsets = np.asarray(offsets, dtype=np.float64)
+    if offsets.size and not (offsets.min() >= 0.0 and offsets.max() <= 1.0):
+        raise ValueError("offsets: in-pixel offsets must lie in [0, 1]")
+    return np.minimum(np.rint(offsets * OFFSET_SCALE), OFFSET_SCALE - 1).astype(np.float32)
+
+
 def passes_camera_source() -> str:
     """An OSL camera for a batch of per-pixel passes read from a positions texture that holds only the
-    in-pixel offsets, two positions a texel: render pixel X's offset is in texel X // 2, in R, G (X even) or
-    B, A (X odd); the pixel index comes from the raster position, tile by tile, as in the pattern camera.
-    Half the texels of the film camera's (pixel, offset) texture for the same film points, same arithmetic."""
+    in-pixel offsets (quantized_offsets), two positions a texel: render pixel X's offset is in texel X // 2,
+    in R, G (X even) or B, A (X odd); the pixel index comes from the raster position, tile by tile, as in the
+    pattern camera. Half the texels of the film camera's (pixel, offset) texture for the same film points."""
     return f"""shader passes_camera(
     string positions = "", int flip_v = 0,
     int render_width = 1, int render_height = 1, int base_width = 1, int base_height = 1,
@@ -68,8 +82,9 @@ def passes_camera_source() -> str:
     float a = 0.0;
     color texel = texture(positions, s, flip_v ? 1.0 - t : t, "interp", "closest", "wrap", "clamp",
                           "width", 0.0, "alpha", a);
-    float px = (X & 1) ? texel[2] : texel[0];
-    float py = (X & 1) ? a : texel[1];
+    // Offsets are whole multiples of 2^-20 px stored as integers: rounding undoes any blend of equal texels.
+    float px = floor(((X & 1) ? texel[2] : texel[0]) + 0.5) / {OFFSET_SCALE:.1f};
+    float py = floor(((X & 1) ? a : texel[1]) + 0.5) / {OFFSET_SCALE:.1f};
     vector film = vector(origin_x + col * step_x_x + px * step_x_x + row * step_y_x + py * step_y_x,
                          origin_y + col * step_x_y + px * step_x_y + row * step_y_y + py * step_y_y,
                          origin_z + col * step_x_z + px * step_x_z + row * step_y_z + py * step_y_z);
