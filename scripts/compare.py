@@ -11,6 +11,7 @@ accumulate, printed, in run.json's timing_s, in board_layout.json and on the boa
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -129,7 +130,9 @@ def export(args, out: Path) -> None:
 
     board, _, _ = build_board(out, magnify=args.magnify, error_scale=getattr(args, "error_scale", "shared"))
     export_board(board, out / "board.png", out / "board.blend")
-    print(f"==> wrote {out / 'board.png'} and {out / 'board.blend'}")
+    pages = len(json.loads(board.get("sampling_lab_pages", "[]")))  # one frame-sized board per page
+    more = f" (and pages 2..{pages}: board_2.png ..., listed in board_layout.json)" if pages > 1 else ""
+    print(f"==> wrote {out / 'board.png'}{more} and {out / 'board.blend'}")
 
 
 def run_scene(args, pairs=None):

@@ -47,6 +47,7 @@ class Placement:
     width: int
     height: int
     magnify: int
+    page: int = 1  # board.png is page 1, board_<page>.png the others
 
 
 SPECTRUM_FIELDS = ("blueness", "low_fraction", "white_low_fraction")  # board.json's error_spectra
@@ -172,7 +173,6 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
         scene_name = parent.name if arrangement == "scenes" else None
         ref_items[ref_keys[parent]] = board_layout.Item(ref_keys[parent], "reference", ref.shape[1], ref.shape[0],
                                                         board_layout.reference_lines(hows[parent], scene_name))
-    items = board_layout.arrange(layout, result_items, ref_items)
     h, w = next(iter(references.values())).shape[:2]
     kinds = ", ".join(sorted({board_layout.reference_lines(v, None)[1] for v in hows.values()}))
     seeds = sorted({str(r.spec.get("seed", 0)) for r in by_name.values()})
@@ -183,17 +183,65 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
     key = {"scale": "mean |error|, one scale" if shared else "mean |error|, per tile",
            "lo": "0", "hi": f"{vmax:.3g}" if shared else "tile max", "first": "order: first",
            "last": "last sample"}
-    plan = board_layout.plan_board(items, title, key=key, magnify=magnify)
-    scene = bpy.data.scenes.new(name)
+    # One frame-sized board, or several pages (board.png, board_2.png, ...) where one frame cannot hold every
+    # tile with pictures >= 192 px, the title on one line and the whole key (board_layout.plan_pages).
+    pages = board_layout.plan_pages(layout, result_items, ref_items, title, key=key, magnify=magnify)
+    ctx = _Drawing(results_dir, by_name, images, errors, references, ref_keys, vmax, shared, spectra)
+    scenes, placements, labels = [], [], {}
+    for page in pages:
+        scene = bpy.data.scenes.new(name if page.number == 1 else f"{name} page {page.number}")
+        page_placements, page_labels, board_json = _draw_page(scene, page, ctx)
+        placements += page_placements
+        labels.update(page_labels)
+        scenes.append((scene, board_json))
+    listing = [{"png": page.png_name, "layout": board_layout.page_name(page.number, ".json").replace(
+                "board", "board_layout", 1), "columns": [str(c) for c in page.columns],
+                "rows": [str(r) for r in page.rows], "size": [page.plan.width, page.plan.height],
+                "short_labels": page.short_labels, "faults": page.faults} for page in pages]
+    for (scene, board_json), entry in zip(scenes, listing):
+        board_json["page"] = {"number": listing.index(entry) + 1, "of": len(listing)}
+        board_json["pages"] = listing
+        board_json["error_spectra"] = {k: None if v is None else {f: v[f] for f in SPECTRUM_FIELDS}
+                                       for k, v in spectra.items() if k in board_json["times"]}
+        scene["sampling_lab_board"] = json.dumps(board_json)
+        (results_dir / entry["layout"]).write_text(json.dumps(board_json, indent=2))
+    for stale in results_dir.glob("board_layout_*.json"):  # pages of an earlier, larger board
+        if stale.name not in {e["layout"] for e in listing}:
+            stale.unlink()
+    first = scenes[0][0]
+    first["sampling_lab_pages"] = json.dumps([s.name for s, _ in scenes])
+    return first, placements, labels
+
+
+@dataclass
+class _Drawing:
+    """What every page of one board draws from."""
+
+    results_dir: Path
+    by_name: dict
+    images: dict
+    errors: dict
+    references: dict
+    ref_keys: dict
+    vmax: float
+    shared: bool
+    spectra: dict
+
+
+def _draw_page(scene, page: board_layout.Page, ctx: _Drawing) -> tuple[list[Placement], dict, dict]:
+    """Draw one page's plan into its scene; its placements, tile labels and board_layout JSON."""
+    plan, items, results_dir, by_name = page.plan, page.items, ctx.results_dir, ctx.by_name
+    images, errors, references, spectra = ctx.images, ctx.errors, ctx.references, ctx.spectra
     _setup_render(scene, plan.width, plan.height)
     ink = _flat_material("SamplingLab Ink", INK)
     white = _flat_material("SamplingLab Frame", (1.0, 1.0, 1.0))
     placements, labels, texts = [], {}, {}
+    suffix = "" if page.number == 1 else f"_p{page.number}"  # a page's key pictures are its own files
     for key_name, it in ((it.key, it) for it in items):
         parts = plan.parts(key_name)
-        stem = key_name.replace("/", "_")
+        stem = key_name.replace("/", "_") + suffix
         if it.kind == "reference":
-            parent = next(p for p, k in ref_keys.items() if k == (it.source or key_name))  # repeats: same image
+            parent = next(p for p, k in ctx.ref_keys.items() if k == (it.source or key_name))  # repeats: same image
             _picture(scene, f"{key_name} image", _display_bytes(parent / "reference.png", references[parent]),
                      results_dir / f"board_{stem}_image.png", parts["image"])
             _draw_key(scene, key_name, parts, results_dir, stem)
@@ -204,9 +252,9 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
         pixels = _display_bytes(folder / "image.png", images[key_name])
         box = parts["image"]
         _picture(scene, f"{key_name} image", pixels, folder / "board_image.png", box)
-        placements.append(Placement(key_name, box.x, box.y, box.width, box.height, box.magnify))
+        placements.append(Placement(key_name, box.x, box.y, box.width, box.height, box.magnify, page.number))
         err = errors[key_name]
-        hi = vmax if shared else max(float(err.max()), 1e-6)
+        hi = ctx.vmax if ctx.shared else max(float(err.max()), 1e-6)
         _picture(scene, f"{key_name} error", figures.false_colour(err, 0.0, hi), folder / "board_error.png",
                  parts["error"])
         win = plan.inset_window
@@ -243,22 +291,21 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
         obj_name = f"Board {lab.part}" if lab.key == "board" else f"{lab.key} {names.get(lab.part, lab.part)}"
         texts[obj_name] = _text(scene, obj_name, lab, ink)
     widths = _text_widths(scene, texts)
-    board_json = {"placements": [p.__dict__ for p in placements], "labels": labels,
+    shown = [it.key for it in items if it.kind == "result"]
+    board_json = {"placements": [{k: v for k, v in p.__dict__.items() if k != "page"} for p in placements],
+                  "labels": labels, "title": page.title,
                   "size": [plan.width, plan.height], "tile": list(plan.tile), "magnify": plan.magnify,
                   "label_size": plan.label_size, "inset": {"window": plan.inset_window, "factor": plan.inset_factor},
-                  "error_scale": {"mode": error_scale, "min": 0.0, "max": vmax if shared else None},
+                  "error_scale": {"mode": "shared" if ctx.shared else "per_tile", "min": 0.0,
+                                  "max": ctx.vmax if ctx.shared else None},
                   "empty_planned": dict(zip(("area", "width", "height"), board_layout.largest_empty_area(plan))),
                   "boxes": [b.__dict__ for b in plan.boxes], "part_labels": plan.part_labels,
                   "tiles": {k: [*plan.origins[k], plan.column_widths[plan.cells[k][0]]] for k in plan.origins},
-                  "error_spectra": {k: None if v is None else {f: v[f] for f in SPECTRUM_FIELDS}
-                                    for k, v in spectra.items()},
                   # seconds, split, repeats, warm-up
-                  "times": {k: by_name[k].timing.as_json() for k in layout["results"]},
+                  "times": {k: by_name[k].timing.as_json() for k in shown},
                   "texts": [dict(lab.__dict__, name=n, measured_width=widths[n])
                             for lab, n in zip(plan.labels, texts)]}
-    scene["sampling_lab_board"] = json.dumps(board_json)
-    (results_dir / "board_layout.json").write_text(json.dumps(board_json, indent=2))
-    return scene, placements, labels
+    return placements, labels, board_json
 
 
 # What the pattern panels' colours mean: generation order, first -> last, as discs of the same kind.
@@ -356,14 +403,35 @@ def _render_png(scene, path: Path) -> np.ndarray:
 def export_board(scene, png_path, blend_path=None) -> Path:
     """Render the board to PNG (8-bit sRGB bytes copied exactly from the tiles) and save the .blend.
 
+    A board of several pages (``build_board``) writes its other pages beside it: board.png, board_2.png, ...
+    (the same stem, ``_<page>`` added; board_layout.json lists them under "pages"), and pages of an earlier,
+    larger board are removed; the .blend holds every page's scene.
+
     Pictures and flat quads sit on whole board pixels, so one sample renders them exactly: the board is
     rendered once at 1 sample, then only the boxes around text and point discs at the board's samples
     (render border, cropped) are rendered again and pasted in; the pixels equal one full render's
     (measured: scripts/bench_board.py), at a fraction of the samples."""
-    from .evaluator import _Settings, quiet_stdout, scratch_dir
-
     png_path = Path(png_path)
     png_path.parent.mkdir(parents=True, exist_ok=True)
+    names = json.loads(scene.get("sampling_lab_pages", "[]"))[1:]
+    for number, name in enumerate(names, 2):
+        _export_png(bpy.data.scenes[name], png_path.with_name(f"{png_path.stem}_{number}{png_path.suffix}"))
+    for stale in png_path.parent.glob(f"{png_path.stem}_*{png_path.suffix}"):
+        tail = stale.stem[len(png_path.stem) + 1:]
+        if tail.isdigit() and not 2 <= int(tail) <= len(names) + 1:
+            stale.unlink()
+    _export_png(scene, png_path)
+    if blend_path is not None:
+        from .evaluator import quiet_stdout
+
+        with quiet_stdout():  # Blender's "Info: Saved copy as ..." is not the script's line
+            bpy.ops.wm.save_as_mainfile(filepath=str(Path(blend_path).resolve()), check_existing=False, copy=True)
+    return png_path
+
+
+def _export_png(scene, png_path: Path) -> None:
+    from .evaluator import _Settings, scratch_dir
+
     r = scene.render
     r.image_settings.file_format = "PNG"
     r.image_settings.color_mode = "RGB"
@@ -388,7 +456,3 @@ def export_board(scene, png_path, blend_path=None) -> Path:
         shutil.rmtree(tmp, ignore_errors=True)
     r.filepath = str(png_path)
     write_png(png_path, srgb8=pixels)
-    if blend_path is not None:
-        with quiet_stdout():  # Blender's "Info: Saved copy as ..." is not the script's line
-            bpy.ops.wm.save_as_mainfile(filepath=str(Path(blend_path).resolve()), check_existing=False, copy=True)
-    return png_path

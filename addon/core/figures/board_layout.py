@@ -48,6 +48,7 @@ splits into two halves. No empty region on the board is larger than one tile
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import asdict, dataclass, field, replace
 
@@ -264,6 +265,7 @@ def _title_block(size: int, lines: int = 1) -> int:
     return math.ceil(lines * LINE * size) + GAP
 
 
+@functools.lru_cache(maxsize=65536)
 def text_width(text: str, size: int) -> int:
     """A text's width in board pixels at this font size (the advances table, a little generous)."""
     return math.ceil(TEXT_SAFETY * size * sum(ADVANCE.get(c, UNKNOWN_ADVANCE) for c in text))
@@ -292,13 +294,14 @@ def _flow_cells(items: list[Item], columns: int) -> dict[str, tuple[int, int]]:
 
 
 def plan_board(items: list[Item], title: str, *, key: dict | None = None, magnify: int | None = None,
-               min_size: tuple[int, int] = MIN_SIZE, max_magnify: int = 16) -> BoardPlan:
+               min_size: tuple[int, int] = MIN_SIZE, max_magnify: int = 16, frames: int = 16) -> BoardPlan:
     """Choose magnification and columns so the tiles fill the frame, then place every part.
 
     Items with ``cell`` keep it (grids: methods x spp, scenes x methods); otherwise they flow in
     reading order over the number of columns that gives the largest magnification, then at most
     one free cell, then the fullest screen. The board is its content's size (the module's size
-    rule). Every image dimension is an integer multiple of its pixels."""
+    rule). Every image dimension is an integer multiple of its pixels. ``frames``: how many frame sizes (each
+    1.2 x the last) are tried before the board takes the size its content needs (1: the first frame only)."""
     if not items:
         raise ValueError("board: nothing to lay out (no results)")
     key = key or {}
@@ -319,7 +322,7 @@ def plan_board(items: list[Item], title: str, *, key: dict | None = None, magnif
              for bes, grid in shapes]
     target = min(MIN_IMAGE, w * (magnify or max_magnify))
     chosen = None  # the first frame's best; replaced by a later frame's only where that one is ideal
-    for step in range(16):
+    for step in range(frames):
         if best is not None:
             chosen = chosen or best
             if best[0][:2] == (True, target):  # the whole key and pictures MIN_IMAGE wide: this frame
@@ -679,5 +682,166 @@ def board_summary(out) -> str:
     tw, th = drawn["tile"]
     scale = drawn["error_scale"]
     rng = f"0 .. {scale['max']:.3g}" if scale["max"] is not None else "per tile"
+    pages = drawn.get("pages", [])
+    paged = (f"; {len(pages)} pages of at most 1920x1080 ({', '.join(p['png'] for p in pages)})"
+             if len(pages) > 1 else "")
     return (f"==> board {drawn['size'][0]}x{drawn['size'][1]}, pixels x{drawn['magnify']}, error scale {rng} "
-            f"({scale['mode']}), largest empty region {w}x{h} px = {area / (tw * th):.0%} of a {tw}x{th} tile")
+            f"({scale['mode']}), largest empty region {w}x{h} px = {area / (tw * th):.0%} of a {tw}x{th} tile"
+            f"{paged}")
+
+
+# -- pages: a board too big for one frame becomes several frame-sized boards -------------------------------------
+
+FILL = 0.85  # a page covers at least this part of the frame in one dimension
+
+
+@dataclass
+class Page:
+    """One frame-sized board of a paged board: its tiles, its plan and which columns and rows of the whole it
+    shows (``columns``/``rows`` are the layout's; a sequence board's columns are its results)."""
+
+    number: int  # 1-based
+    of: int
+    items: list[Item]
+    plan: BoardPlan
+    title: str
+    columns: list
+    rows: list
+    short_labels: bool = False  # the tiles' second line without the time split (the key still names it)
+    faults: list[str] = field(default_factory=list)  # the frame criteria this page misses (empty: all met)
+
+    @property
+    def png_name(self) -> str:
+        """board.png, board_2.png, board_3.png, ..."""
+        return page_name(self.number)
+
+
+def page_name(number: int, suffix: str = ".png") -> str:
+    return f"board{suffix}" if number == 1 else f"board_{number}{suffix}"
+
+
+def frame_faults(plan: BoardPlan, items: list[Item], frame: tuple[int, int] = MIN_SIZE,
+                 max_magnify: int = 16) -> list[str]:
+    """What keeps a plan from filling a frame as a slide should, one phrase per criterion missed: inside the
+    frame, >= FILL of it in one dimension, pictures >= MIN_IMAGE wide (or as wide as max_magnify makes them),
+    the title on one line, every reference's whole key, no label past its tile (by ``text_width``, the advances
+    Blender's font draws), labels >= 2 % of the frame height."""
+    faults = []
+    if plan.width > frame[0] or plan.height > frame[1]:
+        faults.append(f"{plan.width}x{plan.height} is larger than the {frame[0]}x{frame[1]} frame")
+    elif max(plan.width / frame[0], plan.height / frame[1]) < FILL:
+        faults.append(f"{plan.width}x{plan.height} fills under {FILL:.0%} of the frame both ways")
+    w = max(it.width for it in items)
+    pictures = [b.width for b in plan.boxes if b.part in ("image", "error")]
+    if min(pictures) < min(MIN_IMAGE, w * max_magnify):
+        faults.append(f"pictures {min(pictures)} px wide (< {MIN_IMAGE})")
+    if sum(1 for lab in plan.labels if lab.key == "board") != 1:
+        faults.append("the title takes more than one line")
+    need = KEY_ROWS + (0 if plan.part_labels else len(COMPACT_KEY))
+    for it in items:
+        if it.kind == "reference":
+            rows = {lab.part[3:].rstrip("ab") for lab in plan.labels
+                    if lab.key == it.key and lab.part.startswith("key")}
+            if len(rows) < need:
+                faults.append(f"{it.key}'s key shows {len(rows)} of {need} rows")
+    if text_overflow(plan):
+        faults.append(f"{len(text_overflow(plan))} labels run past their tiles")
+    if min(lab.size for lab in plan.labels) < LABEL_FRACTION * frame[1]:
+        faults.append("labels under 2 % of the frame height")
+    return faults
+
+
+def _split(values: list, parts: int) -> list[list]:
+    """values in ``parts`` runs of sizes as equal as they get (the longer first), order kept."""
+    size, extra = divmod(len(values), parts)
+    out, i = [], 0
+    for p in range(parts):
+        n = size + (1 if p < extra else 0)
+        out.append(values[i:i + n])
+        i += n
+    return out
+
+
+def _grid_position(arrangement: str, key: str, columns: list, rows: list) -> tuple[str, str]:
+    """A result key's (column, row) names in a grid/scenes layout (as ``arrange`` reads them)."""
+    if arrangement == "scenes":
+        scene, tail = key.split("/", 1)
+        return tail.rsplit("_", 1)[0], scene
+    method, spp = key.rsplit("_", 1)
+    return method, spp
+
+
+def _page(layout: dict, results: dict[str, Item], references: dict[str, Item], columns: list, rows: list,
+          short: bool) -> tuple[dict, list[Item]]:
+    """The sub-layout and its tiles (copies) for these columns and rows of the whole."""
+    arrangement = layout.get("arrangement", "grid")
+
+    def copy(it: Item) -> Item:
+        lines = list(it.lines)
+        if short and it.kind == "result" and len(lines) > 1:
+            lines[1] = lines[1].split(" = ", 1)[0]  # "RMSE .. dE .. 0.06 s" without "= gen+render+acc"
+        return replace(it, lines=lines, cell=None)
+
+    if arrangement == "sequence":
+        sub = dict(layout, results=list(columns))
+        return sub, arrange(sub, {k: copy(results[k]) for k in columns}, {k: copy(v) for k, v in references.items()})
+    col_names = [str(c).replace(":", "-") for c in columns]
+    row_names = [str(r) for r in rows]
+    keys = [k for k in layout["results"]
+            if (lambda c, r: c in col_names and r in row_names)(*_grid_position(arrangement, k, columns, rows))]
+    sub = dict(layout, columns=list(columns), rows=list(rows), results=keys)
+    refs = {k: copy(v) for k, v in references.items()
+            if arrangement != "scenes" or k.split("/")[0] in row_names}
+    return sub, arrange(sub, {k: copy(results[k]) for k in keys}, refs)
+
+
+def plan_pages(layout: dict, results: dict[str, Item], references: dict[str, Item], title: str, *,
+               key: dict | None = None, magnify: int | None = None, frame: tuple[int, int] = MIN_SIZE,
+               max_magnify: int = 16) -> list[Page]:
+    """The board as one or more frame-sized pages, each meeting ``frame_faults``' criteria where any split does.
+
+    The whole board is one page where it fills the frame. Otherwise its result columns and its rows are split
+    into runs of equal length (every page keeps each of its rows' reference tile, so each page reads on its own
+    and names its place in its title: "page 2/3"), the fewest pages first (then fewer rows split, then the tiles'
+    full second line before the short one, which drops the time split). A board no split fits (e.g. one
+    picture taller than the frame) stays one page, with its faults listed."""
+    arrangement = layout.get("arrangement", "grid")
+    if arrangement == "sequence":
+        columns, rows = list(layout["results"]), [None]
+    else:
+        columns, rows = list(layout["columns"]), list(layout["rows"])
+
+    def build(col_parts: int, row_parts: int, short: bool) -> tuple[list[Page], tuple | None]:
+        """The pages of this split, or (the pages so far, the shape and faults of the first that misses)."""
+        chunks = [(c, r) for r in _split(rows, row_parts) for c in _split(columns, col_parts)]
+        pages: list[Page] = []
+        for i, (cc, rr) in enumerate(chunks, 1):
+            _, items = _page(layout, results, references, cc, rr, short)
+            text = title if len(chunks) == 1 else f"{title}; page {i}/{len(chunks)}"
+            plan = plan_board(items, text, key=key, magnify=magnify, max_magnify=max_magnify,
+                              frames=16 if len(chunks) == 1 else 1)
+            faults = frame_faults(plan, items, frame, max_magnify)
+            pages.append(Page(i, len(chunks), items, plan, text, cc, rr, short, faults))
+            if faults:
+                return pages, (len(cc), len(rr), short, faults)
+        return pages, None
+
+    whole, miss = build(1, 1, False)
+    if miss is None:
+        return whole
+    # (columns, rows, short) of pages that missed for a reason a larger page would share (too large, pictures
+    # too small, the title wrapped, labels past their tiles); a page that only fills too little is no such sign.
+    too_big = [miss[:3]] if any("fills under" not in f for f in miss[3]) else []
+    candidates = sorted(((c, r, s) for c in range(1, len(columns) + 1) for r in range(1, len(rows) + 1)
+                         for s in (False, True) if (c, r, s) != (1, 1, False)),
+                        key=lambda t: (t[0] * t[1], t[1], t[2]))
+    for c, r, short in candidates:
+        size = (-(-len(columns) // c), -(-len(rows) // r))
+        if any(size[0] >= fc and size[1] >= fr and short == fs for fc, fr, fs in too_big):
+            continue
+        pages, miss = build(c, r, short)
+        if miss is None:
+            return pages
+        if any("fills under" not in f for f in miss[3]):
+            too_big.append(miss[:3])
+    return whole
