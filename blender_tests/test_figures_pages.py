@@ -13,8 +13,8 @@ from hypothesis import strategies as st
 
 FRAME = (1920, 1080)
 LINE2 = {"total": 0.06, "repeats": 1, "generation": 0.0, "render": 0.05, "accumulate": 0.01}
-METHODS = ["regular", "jitter", "random", "halton", "sobol", "poisson", "best_candidate", "lp_lattice", "owen_sobol",
-           "nrooks", "multijitter", "correlated_mj"]
+METHODS = ["regular", "jitter", "random", "halton", "sobol", "poisson", "best_candidate", "lattice", "sobol_owen",
+           "nrooks", "semijitter", "pmj02bn"]
 SCENES = ["edge", "zone_plate", "moire", "fence", "checkerboard", "wagon_wheel", "thin_line", "whitted"]
 
 
@@ -45,7 +45,8 @@ def _board(arrangement, rows, cols, w, h):
         method, spp = tail.rsplit("_", 1)
         res[k] = bl.Item(k, "result", w, h, bl.result_lines(method.title(), {"scene": k.split("/")[0], "spp": spp},
                                                              {"rmse": 0.0461, "delta_e_mean": 11.18}, LINE2,
-                                                             arrangement, None))
+                                                             arrangement, None,
+                                                             {"effective_nyquist": 0.5, "oscillation": 11.52}))
     title = f"{scene}  {w}x{h}: error = mean |image - reference| (exact box integral), linear; one draw, seed 0"
     return layout, res, refs, title
 

@@ -24,6 +24,7 @@ from mathutils import Vector
 from ..core.figures import board_layout
 from ..core.figures import raster as figures
 from ..core.measures.analysis import error_spectrum, periodogram
+from ..core.measures.frontier import spectrum_measures
 from ..core.measures.metrics import worst_window
 from ..core.render.exr_io import read_exr, srgb_bytes, write_png
 from ..core.samplers.decorrelation import PixelPattern
@@ -51,6 +52,9 @@ class Placement:
 
 
 SPECTRUM_FIELDS = ("blueness", "low_fraction", "white_low_fraction")  # board.json's error_spectra
+# spp for which a tile's label gives its pattern's psa measures (effective Nyquist, oscillation): fewer points have
+# no spectrum to speak of; more take the periodogram over a second per tile.
+PATTERN_MEASURES = (4, 4096)
 
 
 def _image_material(name: str, image_path: Path):
@@ -161,12 +165,19 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
     vmax = max(top, 1e-6)
     ref_keys = {parent: ("reference" if parent == results_dir else
                          f"{parent.relative_to(results_dir).as_posix()}/reference") for parent in references}
-    result_items = {}
+    result_items, tables, pattern_measures = {}, {}, {}
     for key in layout["results"]:
         per_tile = (0.0, float(errors[key].max())) if error_scale == "per_tile" else None
         rec = by_name[key]
         ref = references[rec.folder.parent]
-        lines = board_layout.result_lines(rec.label, rec.spec, rec.errors, rec.timing.as_json(), arrangement, per_tile)
+        spec, measures = rec.spec, None
+        if spec["method"] in METHODS:  # one pixel's pattern: the tile's pattern and periodogram panels
+            tables[key] = PixelPattern(spec["method"], spec["spp"], 1, 1, mode="shared", seed=spec["seed"],
+                                       **(spec.get("params") or {})).table
+            if PATTERN_MEASURES[0] <= spec["spp"] <= PATTERN_MEASURES[1] and tables[key].shape[1] == 2:
+                measures = pattern_measures[key] = spectrum_measures(tables[key])
+        lines = board_layout.result_lines(rec.label, spec, rec.errors, rec.timing.as_json(), arrangement, per_tile,
+                                          measures)
         result_items[key] = board_layout.Item(key, "result", ref.shape[1], ref.shape[0], lines)
     ref_items = {}
     for parent, ref in references.items():
@@ -186,7 +197,7 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
     # One frame-sized board, or several pages (board.png, board_2.png, ...) where one frame cannot hold every
     # tile with pictures >= 192 px, the title on one line and the whole key (board_layout.plan_pages).
     pages = board_layout.plan_pages(layout, result_items, ref_items, title, key=key, magnify=magnify)
-    ctx = _Drawing(results_dir, by_name, images, errors, references, ref_keys, vmax, shared, spectra)
+    ctx = _Drawing(results_dir, by_name, images, errors, references, ref_keys, vmax, shared, spectra, tables)
     scenes, placements, labels = [], [], {}
     for page in pages:
         scene = bpy.data.scenes.new(name if page.number == 1 else f"{name} page {page.number}")
@@ -201,6 +212,8 @@ def build_board(results_dir, *, magnify: int | None = None, name: str = "Samplin
     for (scene, board_json), entry in zip(scenes, listing):
         board_json["page"] = {"number": listing.index(entry) + 1, "of": len(listing)}
         board_json["pages"] = listing
+        # psa's measures of each tile's one-pixel pattern (its periodogram panel), as its label line gives them
+        board_json["pattern_spectra"] = {k: v for k, v in pattern_measures.items() if k in board_json["times"]}
         board_json["error_spectra"] = {k: None if v is None else {f: v[f] for f in SPECTRUM_FIELDS}
                                        for k, v in spectra.items() if k in board_json["times"]}
         scene["sampling_lab_board"] = json.dumps(board_json)
@@ -226,6 +239,7 @@ class _Drawing:
     vmax: float
     shared: bool
     spectra: dict
+    tables: dict  # one pixel's pattern per result of a registry method
 
 
 def _draw_page(scene, page: board_layout.Page, ctx: _Drawing) -> tuple[list[Placement], dict, dict]:
@@ -247,7 +261,6 @@ def _draw_page(scene, page: board_layout.Page, ctx: _Drawing) -> tuple[list[Plac
             _draw_key(scene, key_name, parts, results_dir, stem)
             continue
         rec = by_name[key_name]
-        spec = rec.spec
         folder = rec.folder
         pixels = _display_bytes(folder / "image.png", images[key_name])
         box = parts["image"]
@@ -265,9 +278,8 @@ def _draw_page(scene, page: board_layout.Page, ctx: _Drawing) -> tuple[list[Plac
         _frame(scene, f"{key_name} inset frame", eb.x + c0 * eb.magnify, eb.y + r0 * eb.magnify,
                win * eb.magnify, win * eb.magnify, white)
         pts, pg = parts["points"], parts["periodogram"]
-        if spec["method"] in METHODS:  # Cycles' own sampler (a cycles_native column) shows no pattern
-            table = PixelPattern(spec["method"], spec["spp"], 1, 1, mode="shared", seed=spec["seed"],
-                                 **(spec.get("params") or {})).table
+        if key_name in ctx.tables:  # Cycles' own sampler (a cycles_native column) shows no pattern
+            table = ctx.tables[key_name]
             _picture(scene, f"{key_name} pattern", figures.points_image(table, pts.width), folder / "board_points.png",
                      pts)
             cloud = pattern_object(table, f"{key_name} points", size=pts.width, scene=scene)
@@ -286,9 +298,12 @@ def _draw_page(scene, page: board_layout.Page, ctx: _Drawing) -> tuple[list[Plac
             curve = figures.error_spectrum_image(spectra[key_name], sp.width, sp.height)
             _picture(scene, f"{key_name} error spectrum", curve, folder / "board_error_spectrum.png", sp)
         labels[key_name] = tuple(it.lines)
-    names = {"line1": "label", "line2": "figures", "line3": "error scale"}
+    names = {"line1": "label", "line2": "figures"}
     for lab in plan.labels:
-        obj_name = f"Board {lab.part}" if lab.key == "board" else f"{lab.key} {names.get(lab.part, lab.part)}"
+        name = names.get(lab.part, lab.part)
+        if lab.part in ("line3", "line4"):  # the per-tile scale, the pattern's spectrum measures: either may be absent
+            name = "error scale" if lab.text.startswith("error scale") else "spectrum measures"
+        obj_name = f"Board {lab.part}" if lab.key == "board" else f"{lab.key} {name}"
         texts[obj_name] = _text(scene, obj_name, lab, ink)
     widths = _text_widths(scene, texts)
     shown = [it.key for it in items if it.kind == "result"]

@@ -75,7 +75,7 @@ TEXT_SAFETY = 1.03
 LINE = 1.3  # line pitch, in font sizes
 INSET_FACTOR = 10  # the inset shows pixels as 10 x 10 blocks (at least 6 when tiles are small)
 MIN_INSET_FACTOR = 6
-MAX_LINES = 3  # label lines under a tile
+MAX_LINES = 4  # label lines under a tile
 MIN_PANEL = 24  # px: the side column's pictures are never smaller
 ERROR_LABEL = "error map"
 SIDE_LABELS = {"points": "pattern", "periodogram": "periodogram", "spectrum": "error spectrum"}
@@ -593,9 +593,10 @@ def largest_empty_area(plan: BoardPlan, cell: int = 4) -> tuple[int, int, int]:
 
 
 def result_lines(label: str, spec: dict, errors: dict, t: dict, arrangement: str | None,
-                 per_tile: tuple[float, float] | None) -> list[str]:
+                 per_tile: tuple[float, float] | None, pattern: dict | None = None) -> list[str]:
     """A result tile's label lines: method and spp; RMSE, dE2000 and seconds (t: run.json's timing_s); the
-    per-tile scale."""
+    pattern's spectrum measures (``pattern``: measures.frontier.spectrum_measures of the one pixel's pattern its
+    periodogram panel shows, psa's effective Nyquist frequency and oscillation) last, after the per-tile scale."""
     seconds = t["total"]
     line1 = f"{label}  {spec['spp']} spp"
     if arrangement == "scenes":
@@ -603,9 +604,17 @@ def result_lines(label: str, spec: dict, errors: dict, t: dict, arrangement: str
     line2 = f"RMSE {errors['rmse']:.4f} dE {errors['delta_e_mean']:.2f} {seconds:.2f} s"  # one space: fits 4 columns
     if "repeats" in t:  # the split (the key's "s = generation+render+accumulate"); older results have none
         line2 += f" = {t['generation']:.2f}+{t['render']:.2f}+{t['accumulate']:.2f}"
+    lines = [line1, line2]
     if per_tile is not None:
-        return [line1, line2, f"error scale 0 .. {per_tile[1]:.3g}"]
-    return [line1, line2]
+        lines.append(f"error scale 0 .. {per_tile[1]:.3g}")
+    if pattern is not None:
+        lines.append(spectrum_line(pattern))
+    return lines
+
+
+def spectrum_line(measures: dict) -> str:
+    """The label of a periodogram's psa measures (effective Nyquist in units of sqrt(N) / 2, oscillation)."""
+    return f"eff. Nyquist {measures['effective_nyquist']:.2f}  oscillation {measures['oscillation']:.1f}"
 
 
 def reference_lines(how: dict, scene_name: str | None) -> list[str]:
