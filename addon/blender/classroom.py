@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from ..core.figures import claims
 from ..core.figures import raster as figures
 from ..core.figures.classroom import ADAPTIVE_SPP, PERIODOGRAM_DRAWS, Preset, preset
 from ..core.figures.palette import OKABE_ITO
@@ -242,14 +243,18 @@ def _frames(p: Preset, out: Path, small: bool, tick) -> Outcome:
 
 def _point_set(p: Preset, out: Path, small: bool, tick) -> Outcome:
     """One draw of the method's points beside the periodogram averaged over PERIODOGRAM_DRAWS independent draws
-    (seeds from the same root; a deterministic method's draws are one set, its periodogram exact)."""
+    (seeds from the same root; a deterministic method's draws are one set, its periodogram exact). The caption's
+    periodogram claims (the registry's teaching text) are checked on that periodogram (figures.claims) and cited
+    with their numbers, with rho and psa's effective Nyquist and oscillation."""
     n = nearest_n(p.method, 64 if small else 256)  # the allowed count nearest (a Fibonacci number, p^2)
-    draws = generate_many(p.method, n, PERIODOGRAM_DRAWS, seed=1)  # the registry's default parameters
+    draws = generate_many(p.method, n, PERIODOGRAM_DRAWS, seed=1, domain=p.domain)  # the registry's defaults
     k = 16 if small else 32
     power = figures.mean_periodogram(draws, k)
     identical = bool(all(np.array_equal(draws[0], d) for d in draws[1:]))
-    figure = figures.point_set_figure(draws[0], f"{METHODS[p.method].label}: {n} points", 160 if small else 320,
-                                      k, power=power, draws=PERIODOGRAM_DRAWS, identical=identical)
+    where = " in the disc" if p.domain == "disc" else ""
+    figure = figures.point_set_figure(draws[0], f"{METHODS[p.method].label}{where}: {n} points",
+                                      160 if small else 320, k, power=power, draws=PERIODOGRAM_DRAWS,
+                                      identical=identical)
     radius = np.hypot(*np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1)))
     low = float(power[(radius > 0) & (radius <= k / 8)].mean())  # white noise: 1 at every frequency
     peak = float(power.max() / power[radius > 0].mean())
@@ -258,10 +263,18 @@ def _point_set(p: Preset, out: Path, small: bool, tick) -> Outcome:
     measured = (f"Measured on {what}: mean power at the lowest frequencies (0 < |k| <= {k // 8}) {low:.2f} "
                 f"(white noise 1; below 1 is the dark centre of a blue-noise or stratified pattern), strongest peak "
                 f"{peak:.1f} times the mean power.")
+    checked = claims.check(METHODS[p.method].look_for, power) if p.domain == "square" else []
+    numbers = claims.point_set_numbers(draws, p.domain)
+    if p.domain == "disc":
+        outline = claims.disc_outline(power, n)
+        numbers.update({key: outline[key] for key in ("ring1", "outline", "inner", "inner_to")})
+    measured = " ".join(filter(None, [measured, claims.claims_sentence(checked),
+                                      claims.numbers_sentence(numbers, PERIODOGRAM_DRAWS, p.domain)]))
     return _write_figure(out, p.name, figure, measured=measured,
-                         record={"periodogram_draws": PERIODOGRAM_DRAWS, "points": n,
+                         record={"periodogram_draws": PERIODOGRAM_DRAWS, "points": n, "domain": p.domain,
                                  "periodogram_draws_identical": identical, "low_frequency_power": round(low, 4),
-                                 "peak_over_mean": round(peak, 2)})
+                                 "peak_over_mean": round(peak, 2), "claims": checked,
+                                 **{key: round(v, 4) for key, v in numbers.items()}})
 
 
 def _mitchell_incremental(p: Preset, out: Path, small: bool, tick) -> Outcome:

@@ -771,7 +771,7 @@ def _split(values: list, parts: int) -> list[list]:
     return out
 
 
-def _grid_position(arrangement: str, key: str, columns: list, rows: list) -> tuple[str, str]:
+def _grid_position(arrangement: str, key: str) -> tuple[str, str]:
     """A result key's (column, row) names in a grid/scenes layout (as ``arrange`` reads them)."""
     if arrangement == "scenes":
         scene, tail = key.split("/", 1)
@@ -797,7 +797,7 @@ def _page(layout: dict, results: dict[str, Item], references: dict[str, Item], c
     col_names = [str(c).replace(":", "-") for c in columns]
     row_names = [str(r) for r in rows]
     keys = [k for k in layout["results"]
-            if (lambda c, r: c in col_names and r in row_names)(*_grid_position(arrangement, k, columns, rows))]
+            if _grid_position(arrangement, k)[0] in col_names and _grid_position(arrangement, k)[1] in row_names]
     sub = dict(layout, columns=list(columns), rows=list(rows), results=keys)
     refs = {k: copy(v) for k, v in references.items()
             if arrangement != "scenes" or k.split("/")[0] in row_names}

@@ -36,6 +36,7 @@ class Preset:
     method: str | None = None  # kind "points": the registry method
     live: dict | None = None  # scene + sampling settings of the live scene (None: a point-set scene)
     scenes: tuple[str, ...] = ()  # kind "same_spp": the scenes, one row each (scene is the first)
+    domain: str = "square"  # kind "points": where the points live (samplers.domain: square or disc)
 
     def frames_for(self, small: bool) -> tuple[int, ...]:
         return self.small_frames if small else self.frames
@@ -72,6 +73,7 @@ def _comparison(name, title, scene, variants, caption, live: int = 1) -> Preset:
                   live={"scene": scene, **variants[live][1]})
 
 
+DISC_METHOD = "poisson"  # the disc figure's method: Poisson disk, native in the disc (samplers.domain)
 SAME_SPP = 4  # the equal-sample-count figure's spp: a 2 x 2 grid, past whose Nyquist the scenes' corners are
 SAME_SPP_VARIANTS = (("regular grid", {"method": "regular", "mode": "shared"}),
                      ("jitter", {"method": "jitter", "mode": "shift"}),
@@ -136,6 +138,14 @@ _PRESETS = [
              f"periodogram averaged over {PERIODOGRAM_DRAWS} independent draws, log power, frequency 0 at the "
              "centre.)", method=n)
       for n, m in METHODS.items() if m.min_dim <= 2 <= m.max_dim),  # every method with 2-D points
+    Preset("points_disc", f"Point set in the disc: {METHODS[DISC_METHOD].label}, with its periodogram", "points",
+           f"{METHODS[DISC_METHOD].label} run natively in the disc of radius 1/2 (distances measured in the disc), "
+           "as a lens or an area light samples it. Left: the points of one draw, coloured by generation order; "
+           f"right: the periodogram averaged over {PERIODOGRAM_DRAWS} independent draws of the disc set itself, as "
+           "the points lie in the square: its bright innermost ring is the disc's outline (the Fourier transform of "
+           "a disc), not the pattern, so the pattern's spectrum is measured on the square preimage (the inverse "
+           "concentric map, which keeps areas) and its spacing in the disc.",
+           method=DISC_METHOD, domain="disc"),
     Preset("mitchell_incremental", "Mitchell's incremental demo: 10, 40, 160, 640, 2560 samples", "mitchell",
            "Mitchell's best candidate adds one point at a time, always far from the others: every prefix (10, 40, "
            "160, 640, 2560) is itself well spread, so sampling can stop at any count."),

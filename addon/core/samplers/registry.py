@@ -185,13 +185,13 @@ METHODS: dict[str, Method] = {m.name: m for m in [
            _p.hammersley, params=(_SCRAMBLE,), deterministic=True, family="low-discrepancy",
            look_for=(
                "an even spread with x = i/N in rows; the periodogram has a dark centre and a regular, "
-               "lattice-like structure (the unscrambled set can alias like a grid).")),
+               "lattice-like structure of peaks (the unscrambled set can alias like a grid).")),
     Method("halton", "Halton", "(g_2(i), g_3(i), g_5(i), ...) radical inverses in the first primes",
            _rand.halton, params=(_SCRAMBLE, _randomize("none")), deterministic=True, progressive=True,
            family="low-discrepancy",
            look_for=(
                "an even spread that any prefix keeps (add points one at a time). The periodogram is dark "
-               "near the centre with faint diagonal streaks from the prime bases.")),
+               "near the centre and along the axes, with a few isolated peaks from the prime bases 2 and 3.")),
     Method("lp", "Larcher-Pillichshammer", "(i/N, LP(i)): base-2 radical inverse with XOR of digits",
            _p.lp, deterministic=True, min_dim=2, max_dim=2, family="low-discrepancy", in_default_study=False,
            look_for=(
@@ -248,7 +248,7 @@ METHODS: dict[str, Method] = {m.name: m for m in [
            _rand.sobol, params=(_randomize("lms"),), progressive=True, max_dim=10, family="low-discrepancy",
            look_for=(
                "a scrambled (0,m,2)-net: for N = 2^m every elementary box holds one point. The "
-               "periodogram is dark near the centre with some grid-aligned structure.")),
+               "periodogram is dark near the centre and along the axes (grid-aligned structure).")),
     Method("sobol_owen", "Sobol (Owen, Burley)",
            "Sobol' with Burley 2020's hash-based nested uniform (Owen) scrambling per dimension and a "
            "scrambled (shuffled) index; every 2^m prefix stays a (0,m,2)-net in dims 1-2",
