@@ -56,7 +56,7 @@ def open_live(name: str, context=None):
         if p.kind == "frames":
             scene.frame_start, scene.frame_end = min(p.frames), max(p.frames)  # the figure's frames: one loop
     else:
-        scene = _point_scene(name, p.method)
+        scene = _point_scene(name, p.method, p.domain)
         if source is not None:
             copy_settings(source, scene)
     scene.name = f"SamplingLab {name}"
@@ -67,18 +67,19 @@ def open_live(name: str, context=None):
     return scene
 
 
-def _point_scene(name: str, method: str | None):
-    """A point set as a real point cloud under an orthographic camera (Mitchell's: revealed over frames)."""
+def _point_scene(name: str, method: str | None, domain: str = "square"):
+    """A point set as a real point cloud under an orthographic camera (Mitchell's: revealed over frames); domain
+    as the preset's (a disc set lies in the disc of radius 1/2 centred at (1/2, 1/2))."""
     scene = bpy.data.scenes.new(f"SamplingLab {name}")
     if method is None:
         reveal_scene(mitchell_points(), 48, scene)
     else:
         n = nearest_n(method, 256)
-        pts = generate(method, n, seed=1)  # the registry's default parameters
+        pts = generate(method, n, seed=1, domain=domain)  # the registry's default parameters
         obj = pattern_object(pts, name, scene=scene)
         g = getattr(obj, "sampling_lab_pattern", None)
         if g is not None:  # live: edit its settings in the Pattern panel
-            g.method, g.count, g.seed = method, n, 1
+            g.method, g.count, g.seed, g.domain = method, n, 1, domain
             g.live = True
     cam_data = bpy.data.cameras.new(f"{name} camera")
     cam_data.type = "ORTHO"

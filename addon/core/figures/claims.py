@@ -6,8 +6,9 @@ axes", "diagonal streaks", "flat noise", "no spikes"), so the registry stays the
 for; each is checked on the figure's own data, the periodogram P averaged over the figure's draws (P(k) =
 |sum_j exp(-2 pi i k.x_j)|^2 / N at the integer frequencies -K .. K, P(0) left out; white noise has E P = 1), by:
 
-- ``low``: the mean of P over 0 < |k| <= K / 8 (dark centre: < DARK; flat noise: within FLAT of 1).
-- ``peaks``: how many frequencies (one of each +-k pair) have P >= PEAK x the mean of P on their ring (|k| rounded),
+- ``low``: the mean of P over 0 < |k| <= K // 8 (at least 1) (dark centre: < DARK; flat noise: within FLAT of 1).
+- ``peaks``: how many frequencies (one of each +-k pair) have P >= PEAK x the mean of P on their ring (|k| rounded;
+  rings are of the frequencies 0 < |k| <= K),
   and the strongest such ratio (spikes, peaks: >= 1 such frequency; no spikes: none).
 - ``ring``: the largest ring mean of P (a bright ring: >= RING; white noise 1).
 - ``axes``: the mean of P on the axes (kx = 0 or ky = 0, 0 < |k| <= K) over the mean of P off them at the same
@@ -59,10 +60,10 @@ def measures(power: np.ndarray) -> dict:
     r = np.hypot(kx, ky)
     ring = np.rint(r).astype(int)
     inside = (r > 0) & (r <= k)
-    low = float(p[(r > 0) & (r <= k / 8)].mean())
+    low = float(p[(r > 0) & (r <= max(1, k // 8))].mean())
     ring_mean = np.zeros(k + 1)
     for i in range(1, k + 1):
-        ring_mean[i] = p[ring == i].mean()
+        ring_mean[i] = p[inside & (ring == i)].mean()
     half = (ky > 0) | ((ky == 0) & (kx > 0))
     rel = np.where(inside & half, p / np.maximum(ring_mean[np.minimum(ring, k)], 1e-300), 0.0)
     on_axes = inside & ((kx == 0) | (ky == 0))
@@ -152,9 +153,9 @@ def disc_outline(power: np.ndarray, n: int, radius: float = 0.5) -> dict:
     r = np.hypot(kx, ky)[ring1]
     x = 2 * np.pi * radius * r
     outline = float(np.mean(1 + (n - 1) * (2 * j1(x) / x) ** 2))
-    inner = (np.hypot(kx, ky) >= 2) & (np.hypot(kx, ky) <= k / 4)
+    inner = (np.hypot(kx, ky) >= 2) & (np.hypot(kx, ky) <= max(2, k // 4))
     return {"ring1": float(p[ring1].mean()), "outline": outline, "low": m["low"], "inner": float(p[inner].mean()),
-            "inner_to": k // 4}
+            "inner_to": max(2, k // 4)}
 
 
 def numbers_sentence(numbers: dict, draws: int, domain: str = "square") -> str:
