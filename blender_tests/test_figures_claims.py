@@ -132,11 +132,11 @@ def test_disc_outline_is_what_uniform_points_give():
 
 @pytest.fixture(scope="module")
 def hall_presets(tmp_path_factory):
-    """points_halton and points_disc at full size (2 s each), in this process; their records by name."""
+    """points_halton and disc_poisson at full size (2 s each), in this process; their records by name."""
     from addon.blender.classroom import run_preset
 
     out = tmp_path_factory.mktemp("claims")
-    names = ["points_halton", "points_disc"]
+    names = ["points_halton", "disc_poisson"]
     for name in names:
         run_preset(name, out)
     return out, {n: json.loads((out / f"{n}.json").read_text()) for n in names}
@@ -154,7 +154,7 @@ def test_point_set_captions_cite_their_claims_rho_and_psa(hall_presets):
         assert c["measured"] in r["caption"]
     assert "rho (the closest pair's distance, on the torus" in r["caption"]
     assert f"{r['rho']:.2f}" in r["caption"] and f"effective Nyquist {r['effective_nyquist']:.2f}" in r["caption"]
-    d = records["points_disc"]
+    d = records["disc_poisson"]
     assert d["domain"] == "disc" and d["points"] == 256 and d["periodogram_draws"] == 16
     assert "plane distances in the disc" in d["caption"] and "square preimage" in d["caption"]
     # the numbers are the figure's: rho of the disc draws in the disc, psa's of their preimages
@@ -171,18 +171,18 @@ def test_point_set_captions_cite_their_claims_rho_and_psa(hall_presets):
 
 
 def test_the_handout_reaches_the_lloyd_fpo_and_disc_figures(tmp_path):
-    """The handout's contents and slides list points_lloyd, points_fpo and points_disc (classroom --all runs every
+    """The handout's contents and slides list points_lloyd, points_fpo and disc_poisson (classroom --all runs every
     preset; here the handout is written from their records)."""
     from addon.core.figures.classroom import PRESETS
     from addon.core.figures.handout import write_handout
 
-    assert {"points_lloyd", "points_fpo", "points_disc"} <= set(PRESETS)
+    assert {"points_lloyd", "points_fpo", "disc_poisson"} <= set(PRESETS)
     records = [{"name": n, "title": PRESETS[n].title, "caption": PRESETS[n].caption, "command": PRESETS[n].command(),
                 "seconds": 1.0, "errors": {}, "figure": f"{n}.png", "files": [], "video": None, "text": {}}
-               for n in ("points_lloyd", "points_fpo", "points_disc")]
+               for n in ("points_lloyd", "points_fpo", "disc_poisson")]
     for r in records:
         (tmp_path / r["figure"]).write_bytes(b"")
     page = write_handout(tmp_path, records, 3.0, False, "5.3").read_text()
     nav = page[page.index("<nav"):page.index("</nav>")]
-    for n in ("points_lloyd", "points_fpo", "points_disc"):
+    for n in ("points_lloyd", "points_fpo", "disc_poisson"):
         assert f'href="#{n}"' in nav and f'id="{n}"' in page

@@ -138,7 +138,7 @@ _PRESETS = [
              f"periodogram averaged over {PERIODOGRAM_DRAWS} independent draws, log power, frequency 0 at the "
              "centre.)", method=n)
       for n, m in METHODS.items() if m.min_dim <= 2 <= m.max_dim),  # every method with 2-D points
-    Preset("points_disc", f"Point set in the disc: {METHODS[DISC_METHOD].label}, with its periodogram", "points",
+    Preset("disc_poisson", f"Point set in the disc: {METHODS[DISC_METHOD].label}, with its periodogram", "points",
            f"{METHODS[DISC_METHOD].label} run natively in the disc of radius 1/2 (distances measured in the disc), "
            "as a lens or an area light samples it. Left: the points of one draw, coloured by generation order; "
            f"right: the periodogram averaged over {PERIODOGRAM_DRAWS} independent draws of the disc set itself, as "
