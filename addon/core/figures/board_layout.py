@@ -829,7 +829,7 @@ def plan_pages(layout: dict, results: dict[str, Item], references: dict[str, Ite
             text = title if len(chunks) == 1 else f"{title}; page {i}/{len(chunks)}"
             plan = plan_board(items, text, key=key, magnify=magnify, max_magnify=max_magnify,
                               frames=16 if len(chunks) == 1 else 1)
-            faults = frame_faults(plan, items, frame, max_magnify)
+            faults = frame_faults(plan, items, frame, magnify or max_magnify)  # a forced magnify: its pictures
             pages.append(Page(i, len(chunks), items, plan, text, cc, rr, short, faults))
             if faults:
                 return pages, (len(cc), len(rr), short, faults)
