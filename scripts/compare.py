@@ -133,6 +133,9 @@ def export(args, out: Path) -> None:
     pages = len(json.loads(board.get("sampling_lab_pages", "[]")))  # one frame-sized board per page
     more = f" (and pages 2..{pages}: board_2.png ..., listed in board_layout.json)" if pages > 1 else ""
     print(f"==> wrote {out / 'board.png'}{more} and {out / 'board.blend'}")
+    for page in json.loads(board["sampling_lab_board"]).get("pages", []):
+        if page["faults"]:  # pictures too large for a frame at any integer magnification, said rather than hidden
+            print(f"==> {page['png']} misses the frame rule: {'; '.join(page['faults'])}")
 
 
 def run_scene(args, pairs=None):

@@ -812,16 +812,19 @@ def plan_pages(layout: dict, results: dict[str, Item], references: dict[str, Ite
     The whole board is one page where it fills the frame. Otherwise its result columns and its rows are split
     into runs of equal length (every page keeps each of its rows' reference tile, so each page reads on its own
     and names its place in its title: "page 2/3"), the fewest pages first (then fewer rows split, then the tiles'
-    full second line before the short one, which drops the time split). A board no split fits (e.g. one
-    picture taller than the frame) stays one page, with its faults listed."""
+    full second line before the short one, which drops the time split). Where no split meets every criterion
+    (pictures so large that no integer magnification fills 85 % of the frame with whole tiles), the fewest pages
+    that each fit inside the frame are used; where none fits (one tile larger than the frame) the board stays one
+    page. Either way each page lists the criteria it misses (``faults``)."""
     arrangement = layout.get("arrangement", "grid")
     if arrangement == "sequence":
         columns, rows = list(layout["results"]), [None]
     else:
         columns, rows = list(layout["columns"]), list(layout["rows"])
 
-    def build(col_parts: int, row_parts: int, short: bool) -> tuple[list[Page], tuple | None]:
-        """The pages of this split, or (the pages so far, the shape and faults of the first that misses)."""
+    def build(col_parts: int, row_parts: int, short: bool, fill_only: bool = False) -> tuple[list[Page], tuple | None]:
+        """The pages of this split, or (the pages so far, the shape and faults of the first that misses); with
+        ``fill_only`` a page that only fills too little of the frame does not stop the split."""
         chunks = [(c, r) for r in _split(rows, row_parts) for c in _split(columns, col_parts)]
         pages: list[Page] = []
         for i, (cc, rr) in enumerate(chunks, 1):
@@ -831,7 +834,7 @@ def plan_pages(layout: dict, results: dict[str, Item], references: dict[str, Ite
                               frames=16 if len(chunks) == 1 else 1)
             faults = frame_faults(plan, items, frame, magnify or max_magnify)  # a forced magnify: its pictures
             pages.append(Page(i, len(chunks), items, plan, text, cc, rr, short, faults))
-            if faults:
+            if faults and not (fill_only and all("fills under" in f for f in faults)):
                 return pages, (len(cc), len(rr), short, faults)
         return pages, None
 
@@ -844,6 +847,7 @@ def plan_pages(layout: dict, results: dict[str, Item], references: dict[str, Ite
     candidates = sorted(((c, r, s) for c in range(1, len(columns) + 1) for r in range(1, len(rows) + 1)
                          for s in (False, True) if (c, r, s) != (1, 1, False)),
                         key=lambda t: (t[0] * t[1], t[1], t[2]))
+    inside: list[Page] | None = None  # the first split whose pages all fit inside the frame (some underfilled)
     for c, r, short in candidates:
         size = (-(-len(columns) // c), -(-len(rows) // r))
         if any(size[0] >= fc and size[1] >= fr and short == fs for fc, fr, fs in too_big):
@@ -853,4 +857,7 @@ def plan_pages(layout: dict, results: dict[str, Item], references: dict[str, Ite
             return pages
         if any("fills under" not in f for f in miss[3]):
             too_big.append(miss[:3])
-    return whole
+        elif inside is None:
+            pages, miss = build(c, r, short, fill_only=True)
+            inside = pages if miss is None else None
+    return inside or whole
