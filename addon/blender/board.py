@@ -7,7 +7,9 @@ window magnified, one pixel's pattern (coverage-weighted discs; the same points 
 object beside it in the .blend, hidden from the render), its periodogram and the error spectrum;
 a label on every part. The reference is a tile too, with the key (scale and its range, point
 colours, inset, dE, the spectrum) under it. This module only draws the plan (quads with
-nearest-texel images, text objects).
+nearest-texel images, text objects). A board one 1920 x 1080 frame cannot hold is drawn as pages
+(``board_layout.plan_pages``): one scene each, exported as board.png, board_2.png, ... beside board_layout.json,
+board_layout_2.json, ...
 """
 
 from __future__ import annotations
