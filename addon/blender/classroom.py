@@ -23,6 +23,7 @@ import numpy as np
 
 from ..core.figures import claims
 from ..core.figures import raster as figures
+from ..core.figures.board_layout import spectrum_line as board_spectrum_line
 from ..core.figures.classroom import ADAPTIVE_SPP, PERIODOGRAM_DRAWS, Preset, preset
 from ..core.figures.palette import OKABE_ITO
 from ..core.measures.metrics import rmse
@@ -252,9 +253,12 @@ def _point_set(p: Preset, out: Path, small: bool, tick) -> Outcome:
     power = figures.mean_periodogram(draws, k)
     identical = bool(all(np.array_equal(draws[0], d) for d in draws[1:]))
     where = " in the disc" if p.domain == "disc" else ""
+    numbers = claims.point_set_numbers(draws, p.domain)
+    notes = (f"rho {numbers['rho']:.2f}{where} (mean of {PERIODOGRAM_DRAWS})",
+             ("square preimage: " if p.domain == "disc" else "") + board_spectrum_line(numbers))
     figure = figures.point_set_figure(draws[0], f"{METHODS[p.method].label}{where}: {n} points",
                                       160 if small else 320, k, power=power, draws=PERIODOGRAM_DRAWS,
-                                      identical=identical)
+                                      identical=identical, notes=notes)
     radius = np.hypot(*np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1)))
     low = float(power[(radius > 0) & (radius <= k / 8)].mean())  # white noise: 1 at every frequency
     peak = float(power.max() / power[radius > 0].mean())
@@ -264,7 +268,6 @@ def _point_set(p: Preset, out: Path, small: bool, tick) -> Outcome:
                 f"(white noise 1; below 1 is the dark centre of a blue-noise or stratified pattern), strongest peak "
                 f"{peak:.1f} times the mean power.")
     checked = claims.check(METHODS[p.method].look_for, power) if p.domain == "square" else []
-    numbers = claims.point_set_numbers(draws, p.domain)
     if p.domain == "disc":
         outline = claims.disc_outline(power, n)
         numbers.update({key: outline[key] for key in ("ring1", "outline", "inner", "inner_to")})

@@ -333,10 +333,11 @@ def mean_periodogram(draws: np.ndarray, k: int) -> np.ndarray:
 
 
 def point_set_figure(points: np.ndarray, title: str, size: int, k: int, power: np.ndarray | None = None,
-                     draws: int = 1, identical: bool = False) -> Figure:
+                     draws: int = 1, identical: bool = False, notes: tuple[str, str] | None = None) -> Figure:
     """A point set (coverage-weighted discs coloured by generation order, with their legend) beside its
     periodogram (log power on the integer frequencies -k .. k, 0 at the centre): ``power`` where given (the
-    mean over ``draws`` independent draws, mean_periodogram), else the shown set's own."""
+    mean over ``draws`` independent draws, mean_periodogram), else the shown set's own. ``notes``: one more
+    label under each (the points' measure, the spectrum's), e.g. rho and psa's measures."""
     from ..measures.analysis import periodogram
 
     power = periodogram(points, k)["image"] if power is None else power
@@ -344,8 +345,11 @@ def point_set_figure(points: np.ndarray, title: str, size: int, k: int, power: n
     what = "periodogram" if draws == 1 else f"mean periodogram of {draws} draws" if not identical else \
         f"periodogram: {draws} draws, one set"
     shown = title + (" (draw 1)" if draws > 1 and not identical else " (deterministic)" if identical else "")
-    return compose([[points_image(points, size), spectrum], [shown, f"{what} (log power)"],
-                    [None, f"frequency -{k} .. {k}, 0 at the centre"], Legend()])
+    rows = [[points_image(points, size), spectrum], [shown, f"{what} (log power)"],
+            [None, f"frequency -{k} .. {k}, 0 at the centre"]]
+    if notes is not None:
+        rows.append(list(notes))
+    return compose([*rows, Legend()])
 
 
 def prefix_panels(points: np.ndarray, counts: list[int], size: int) -> Figure:
