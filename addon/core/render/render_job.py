@@ -140,21 +140,33 @@ def evaluator_identity(evaluator) -> dict:
     name = type(evaluator).__name__
     kind = getattr(evaluator, "kind", None) or {"CyclesEvaluator": "cycles", "TwinEvaluator": "twin"}.get(
         name, name.lower())
+    return evaluator_kind_identity(kind)
+
+
+def evaluator_kind_identity(kind: str) -> dict:
+    """{'evaluator': kind, 'blender': Blender's version for Cycles (bpy already imported by the Cycles layer; the
+    core never imports it), else None}."""
     blender = None
     if kind == "cycles":
-        bpy = sys.modules.get("bpy")  # already imported by the Cycles evaluator; the core never imports it
+        bpy = sys.modules.get("bpy")
         blender = getattr(getattr(bpy, "app", None), "version_string", None)
     return {"evaluator": kind, "blender": blender}
 
 
-def run_identity(spec: RenderSpec, evaluator) -> dict:
-    """What made a run: its spec (method, parameters, spp, mode, filter and radius, seed, resolution,
-    frame, time samples), the scene's content hash, the evaluator and the Blender version."""
+def identity_of(spec: dict, scene: str, method_name: str, evaluator_kind: str) -> dict:
+    """The one run identity (runs.run_request.RunRequest.identity builds every run's through here): the spec, the
+    scene's content hash, the method's stream, the evaluator and the Blender version."""
     from ..samplers.registry import stream_of
     from ..scenes.scene_spec import content_hash
 
-    return {"format": CHECKPOINT_FORMAT, "spec": asdict(spec), "scene_hash": content_hash(spec.scene),
-            "stream": stream_of(spec.method), **evaluator_identity(evaluator)}
+    return {"format": CHECKPOINT_FORMAT, "spec": spec, "scene_hash": content_hash(scene),
+            "stream": stream_of(method_name), **evaluator_kind_identity(evaluator_kind)}
+
+
+def run_identity(spec: RenderSpec, evaluator) -> dict:
+    """What made a run: its spec (method, parameters, spp, mode, filter and radius, seed, resolution,
+    frame, time samples), the scene's content hash, the evaluator and the Blender version (identity_of)."""
+    return identity_of(asdict(spec), spec.scene, spec.method, evaluator_identity(evaluator)["evaluator"])
 
 
 def _flat(identity: dict) -> dict:
