@@ -28,9 +28,10 @@ from ..render.contracts import Progress, RenderResult
 from ..render.exr_io import atomic_write_text, read_exr, write_exr, write_png
 from ..render.render_job import Interrupted, RenderSpec, run_identity, run_render
 from ..render.run_folder import out_lock, read_run, write_run
-from ..runs.request import point_count, resolve_mode
+from ..runs.request import CYCLES_ROWS, IDENTITY
+from ..runs.run_request import RunRequest
 from ..samplers.decorrelation import is_points
-from ..samplers.registry import METHODS, check_n, method
+from ..samplers.registry import METHODS
 from .sweep import NATIVE, Timing, parse_row, time_repeats, timed
 
 
@@ -68,7 +69,23 @@ def load_reference(out: Path) -> np.ndarray:
     return read_exr(path)[0][..., :3].astype(np.float64)
 
 
-def check_plan(methods: list[str], spps: list[int]) -> None:
+def comparison_requests(scene: str, plan: list[tuple[str, int]], evaluator: str = "cycles", *, mode: str | None = None,
+                        filter_name: str | None = None, seed: int | None = None, width: int = 1,
+                        height: int = 1) -> list[RunRequest]:
+    """One run request per (row, spp) of a comparison, through the one door: compare's options are every column's,
+    so an option a column does not use (--mode or a filter other than box for Cycles' own sampler) is refused
+    naming it and the column."""
+    requests = []
+    for name, spp in plan:
+        cycles = name.partition(":")[0] in CYCLES_ROWS
+        requests.append(RunRequest.from_options(
+            name, scene, evaluator=evaluator, spp=spp, mode=mode, seed=seed, resolution=(width, height),
+            filter=None if cycles and filter_name in (None, "box") else filter_name))
+    return requests
+
+
+def check_plan(methods: list[str], spps: list[int], evaluator: str = "cycles", **options) -> list[RunRequest]:
+    """Every column x spp through the door (comparison_requests); ValueError naming the option and the row."""
     from ..render.render_job import MAX_SPP
 
     if not methods or not spps:
@@ -76,17 +93,38 @@ def check_plan(methods: list[str], spps: list[int]) -> None:
     for spp in spps:
         if isinstance(spp, bool) or not isinstance(spp, (int, np.integer)) or not 1 <= spp <= MAX_SPP:
             raise ValueError(f"spp: must be an integer in [1, {MAX_SPP}], got {spp!r}")
-    for name in methods:
-        if native_pattern(name)[0]:
-            continue  # Cycles' own sampler takes any spp; the pattern is checked by Blender when it renders
-        if is_points(name):
-            count = point_count(name)
-            if any(spp != count for spp in spps):
-                raise ValueError(f"spp: {name} holds {count} points; its column takes spp {count} only")
-            continue
-        m = method(name)
-        for spp in spps:
-            check_n(m, spp, 2, name="spp")
+    return comparison_requests("", [(m, int(k)) for m in methods for k in spps], evaluator, **options)
+
+
+MAX_MAGNIFY = 32
+MAX_BOARD_SIDE = 16384
+
+
+def check_comparison(scenes: list[str], plan: list[tuple[str, int]], evaluator: str, *, mode=None, filter_name=None,
+                     seed=None, resolution=None, reference_spp: int = 4096, magnify: int | None = None) -> None:
+    """A whole compare (several scenes, each with the plan's columns) checked before any work: one line naming the
+    bad option (and the row), nothing written."""
+    from ..render.render_job import MAX_SPP
+    from ..scenes.scene_spec import load_scene
+    from .sweep import time_repeats
+
+    spps = sorted({k for _, k in plan})
+    if len(scenes) > 1 and len(spps) != 1:
+        raise ValueError("spp: with several scenes the rows are scenes; give one spp value")
+    check_plan(sorted({m for m, _ in plan}), spps, evaluator, mode=mode, filter_name=filter_name, seed=seed)
+    if isinstance(reference_spp, bool) or not isinstance(reference_spp, int) or not 1 <= reference_spp <= MAX_SPP:
+        raise ValueError(f"reference-spp: must be an integer in [1, {MAX_SPP}], got {reference_spp!r}")
+    time_repeats()  # SAMPLING_LAB_TIME_REPEATS, checked before any render
+    for name in scenes:
+        w, h = resolution or load_scene(name).resolution
+        comparison_requests(name, plan, evaluator, mode=mode, filter_name=filter_name, seed=seed, width=w, height=h)
+        if magnify is not None:
+            if isinstance(magnify, bool) or not isinstance(magnify, int) or not 1 <= magnify <= MAX_MAGNIFY:
+                raise ValueError(f"magnify: must be an integer in [1, {MAX_MAGNIFY}], got {magnify!r}")
+            side = max(w, h) * magnify
+            if side > MAX_BOARD_SIDE:
+                raise ValueError(f"magnify: {magnify}x makes {w}x{h} tiles {side} px wide; the limit is "
+                                 f"{MAX_BOARD_SIDE} px")
 
 
 @dataclass
@@ -157,11 +195,13 @@ def native_render(evaluator, spp: int, seed: int, camera: str | None = None) -> 
     return image, {"generation": 0.0, "render": time.perf_counter() - t, "accumulate": 0.0}
 
 
-def run_job(spec: RenderSpec, evaluator, folder: Path, reference: np.ndarray, progress=None) -> ComparisonResult:
+def run_job(spec: RenderSpec, evaluator, folder: Path, reference: np.ndarray, progress=None,
+            identity: dict | None = None, route: str | None = None) -> ComparisonResult:
     """Render one result (or reuse it), write its files, return it. The first render makes the image
-    (checkpointed, resumable) and is the warm-up; then time_repeats() renders give the median times."""
+    (checkpointed, resumable) and is the warm-up; then time_repeats() renders give the median times.
+    identity: its run request's (RunRequest.identity), else the spec's run_identity."""
     folder.mkdir(parents=True, exist_ok=True)
-    identity = run_identity(spec, evaluator)
+    identity = identity or run_identity(spec, evaluator)
     found = _reusable(folder, identity)
     if found is not None:
         return found
@@ -184,68 +224,68 @@ def run_job(spec: RenderSpec, evaluator, folder: Path, reference: np.ndarray, pr
 
     final, timing = timed(lambda: render_once(spec, evaluator, report(0), job), again, repeats)
     label = Path(spec.method.partition(":")[2]).name if is_points(spec.method) else METHODS[spec.method].label
+    stats = dict(final.stats, route=route) if route else final.stats
     result = ComparisonResult(asdict(spec), identity["evaluator"], label,
-                              final.stats["samples"], final.stats, error_summary(final.image, reference), timing,
+                              final.stats["samples"], stats, error_summary(final.image, reference), timing,
                               identity, folder).write(final.image)
     checkpoint.unlink(missing_ok=True)
     return result
 
 
 def run_comparison(scene: str, methods: list[str], spps: list[int], out: Path, evaluator, reference: np.ndarray,
-                   *, mode: str | None = None, filter_name: str = "box", seed: int = 0, width: int, height: int,
-                   pairs: list[tuple[str, int]] | None = None, progress=None):
-    """Yield one record per (method, spp) as it finishes; pairs overrides the full product."""
+                   *, mode: str | None = None, filter_name: str | None = None, seed: int | None = None, width: int,
+                   height: int, pairs: list[tuple[str, int]] | None = None, progress=None):
+    """Yield one record per (method, spp) as it finishes; pairs overrides the full product. Each result is a run
+    request (comparison_requests) of the evaluator's kind, run or reused by its identity()."""
+    from ..render.render_job import evaluator_identity
+
     plan = pairs or [(m, k) for k in spps for m in methods]
     check_plan(sorted({m for m, _ in plan}), sorted({k for _, k in plan}))
+    kind = evaluator_identity(evaluator)["evaluator"]
+    requests = [r.resolved(width, height, 1) for r in comparison_requests(
+        scene, plan, kind, mode=mode, filter_name=filter_name, seed=seed, width=width, height=height)]
+    if any(r.kind in CYCLES_ROWS for r in requests) and not hasattr(evaluator, "render_native"):
+        raise ValueError("methods: cycles_native columns are Cycles' own sampler; they need --evaluator cycles")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    specs = [None if native_pattern(name)[0] else
-             RenderSpec(scene=scene, method=name, spp=spp, mode=resolve_mode(name, mode), filter=filter_name,
-                        seed=seed, width=width, height=height).validate() for name, spp in plan]
-    if any(spec is None for spec in specs) and not hasattr(evaluator, "render_native"):
-        raise ValueError("methods: cycles_native columns are Cycles' own sampler; they need --evaluator cycles")
-    jobs: list[RenderSpec | tuple[str, int, int, int, int]] = [
-        spec if spec is not None else (name, spp, seed, width, height) for spec, (name, spp) in zip(specs, plan)]
     with out_lock(out):
-        yield from _run_plan(scene, plan, jobs, out, evaluator, reference, pairs, progress)
+        yield from _run_plan(scene, plan, requests, out, evaluator, reference, pairs, progress)
 
 
-def _run_plan(scene, plan, specs, out, evaluator, reference, pairs, progress):
+def _run_plan(scene, plan, requests, out, evaluator, reference, pairs, progress):
     label = Path(scene).stem if str(scene).endswith(".toml") else scene
     layout = {"scene": label, "columns": list(dict.fromkeys(m for m, _ in plan)),
               "rows": list(dict.fromkeys(k for _, k in plan)), "results": [result_key(m, k) for m, k in plan],
               # A full methods x spp product is a grid; a hand-picked list is laid out in reading order.
               "arrangement": "sequence" if pairs else "grid"}
     atomic_write_text(out / "board.json", json.dumps(layout, indent=2))
-    for (name, spp), spec in zip(plan, specs):
+    for (name, spp), req in zip(plan, requests):
         folder = result_dir(out, name, spp)
-        if isinstance(spec, RenderSpec):
-            yield run_job(spec, evaluator, folder, reference, progress)
+        if req.kind in CYCLES_ROWS:
+            yield run_native_job(req, evaluator, folder, reference)
         else:
-            yield run_native_job(scene, *spec, evaluator, folder, reference)
+            yield run_job(req.render_spec().validate(), evaluator, folder, reference, progress,
+                          identity=req.identity(), route=req.route)
 
 
-def run_native_job(scene, name: str, spp: int, seed: int, width: int, height: int, evaluator, folder: Path,
-                   reference: np.ndarray) -> ComparisonResult:
-    """One column of Cycles' own sampler (BOX, its sampling pattern), reused when its identity matches."""
-    from ..render.render_job import CHECKPOINT_FORMAT, evaluator_identity
-    from ..scenes.scene_spec import content_hash
-
-    _, pattern = native_pattern(name)
+def run_native_job(req: RunRequest, evaluator, folder: Path, reference: np.ndarray) -> ComparisonResult:
+    """One column of Cycles' own sampler (BOX, its sampling pattern; cycles_identity through the identity camera),
+    reused when its identity matches."""
     folder.mkdir(parents=True, exist_ok=True)
-    spec = {"scene": scene, "method": name, "spp": spp, "seed": seed, "width": width, "height": height,
-            "filter": "box", "mode": "native"}
-    identity = {"format": CHECKPOINT_FORMAT, "spec": spec, "scene_hash": content_hash(scene),
-                **evaluator_identity(evaluator)}
+    identity = req.identity()
     found = _reusable(folder, identity)
     if found is not None:
         return found
-    with evaluator.sampling_pattern(pattern):  # one switch: each timed render is the pattern's own
-        image, timing = timed(lambda: native_render(evaluator, spp, seed))
-    label = f"Cycles {pattern.replace('_', ' ').lower()}" if pattern else "Cycles' own sampler"
-    samples = width * height * spp
-    return ComparisonResult(spec, identity["evaluator"], label, samples, {"samples": samples},
-                            error_summary(image, reference), timing, identity, folder).write(image)
+    camera = "identity" if req.kind == IDENTITY else None
+    with evaluator.sampling_pattern(req.pattern):  # one switch: each timed render is the pattern's own
+        image, timing = timed(lambda: native_render(evaluator, req.spp, req.seed, camera))
+    own = f"Cycles {req.pattern.replace('_', ' ').lower()}" if req.pattern else "Cycles' own sampler"
+    label = own + (" (identity camera)" if camera else "")
+    w, h = req.resolution
+    samples = w * h * req.spp
+    return ComparisonResult(identity["spec"], identity["evaluator"], label, samples,
+                            {"samples": samples, "route": req.route}, error_summary(image, reference), timing,
+                            identity, folder).write(image)
 
 
 def write_scenes_layout(out: Path, scenes: list[str], methods: list[str], spp: int) -> None:

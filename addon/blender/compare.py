@@ -1,0 +1,130 @@
+"""A compare run into a results folder: one scene (its columns x spp, or exact (row, spp) pairs) or several scenes
+(a board whose rows are the scenes, at one spp), the reference (reference_for), each result a run request
+(core.study.comparison), then the board (board.py). scripts/compare.py parses, checks and prints; the UI can run the
+same options. bpy is imported only for Cycles and the board."""
+
+from __future__ import annotations
+
+import sys
+from dataclasses import dataclass, replace
+from pathlib import Path
+
+
+@dataclass(frozen=True)
+class CompareOptions:
+    """What compare runs (the CLI's options, parsed): scenes, columns, spps or pairs, and every column's options."""
+
+    scenes: tuple[str, ...]
+    methods: tuple[str, ...]
+    spps: tuple[int, ...]
+    out: Path
+    pairs: tuple[tuple[str, int], ...] | None = None
+    evaluator: str = "cycles"
+    mode: str | None = None
+    filter: str | None = None
+    seed: int | None = None
+    resolution: tuple[int, int] | None = None
+    reference_spp: int = 4096
+    magnify: int | None = None
+    error_scale: str = "shared"
+    board: bool = True
+    quiet: bool = False
+
+    @property
+    def plan(self) -> list[tuple[str, int]]:
+        return list(self.pairs) if self.pairs else [(m, k) for k in self.spps for m in self.methods]
+
+    def check(self) -> None:
+        """Everything checked before any work (core.study.comparison.check_comparison)."""
+        from ..core.study.comparison import check_comparison
+
+        check_comparison(list(self.scenes), self.plan, self.evaluator, mode=self.mode, filter_name=self.filter,
+                         seed=self.seed, resolution=self.resolution, reference_spp=self.reference_spp,
+                         magnify=self.magnify)
+
+
+def parse_pairs(text: str | None) -> tuple[tuple[str, int], ...] | None:
+    """'regular:1,jitter:256': exactly these (row, spp) results, in reading order."""
+    from ..core.common.lists import parse_list
+
+    if not text:
+        return None
+    pairs = []
+    for item in parse_list(text, "pairs"):
+        method, _, spp = item.rpartition(":")
+        if not method or not spp.strip().isdigit():
+            raise ValueError(f"pairs: expects METHOD:SPP items like regular:1,jitter:256, got {item!r}")
+        pairs.append((method, int(spp)))
+    return tuple(pairs)
+
+
+def make_reference(spec, evaluator, out, reference_spp):
+    """The one reference_for of the add-on, written into the results folder."""
+    from ..core.render.reference import reference_for
+    from ..core.study.comparison import write_reference
+
+    image, how = reference_for(spec, evaluator, spp=reference_spp)
+    write_reference(out, image, how)
+    return image
+
+
+def run_compare(o: CompareOptions, bar, say) -> list:
+    """Renders, reference, board (into o.out, its lock held by the caller). bar(total, scene) is a progress bar
+    (tqdm-like: n, refresh, write, a context); say(line) prints a line the user wants."""
+    if len(o.scenes) > 1:
+        records = []
+        for scene in o.scenes:
+            records += run_scene(replace(o, scenes=(scene,), out=Path(o.out) / scene, board=False), bar, say)
+        from ..core.study.comparison import write_scenes_layout
+
+        write_scenes_layout(Path(o.out), list(o.scenes), list(o.methods), o.spps[0])
+        export(o, Path(o.out), say)
+        return records
+    return run_scene(o, bar, say)
+
+
+def export(o: CompareOptions, out: Path, say) -> None:
+    if not o.board:
+        return
+    from .board import build_board, export_board
+
+    board, _, _ = build_board(out, magnify=o.magnify, error_scale=o.error_scale)
+    export_board(board, out / "board.png", out / "board.blend")
+    say(f"==> wrote {out / 'board.png'} and {out / 'board.blend'}")
+
+
+def run_scene(o: CompareOptions, bar, say) -> list:
+    from ..core.render.run_folder import check_out_dir
+    from ..core.scenes.scene_spec import load_scene
+    from ..core.study.comparison import run_comparison
+    from ..core.study.sweep import time_repeats
+    from .evaluators import open_evaluator
+
+    spec = load_scene(o.scenes[0])
+    if o.resolution:
+        spec.resolution = o.resolution
+    out = check_out_dir(Path(o.out), "--out")
+    evaluator, _ = open_evaluator(o.evaluator, spec)
+    records = []
+    renders = 1 + time_repeats()  # each result: the warm-up render that makes its image, then the timed ones
+    progress = bar(renders * sum(k for _, k in o.plan), spec.name)  # every pass of every render, with ETA
+    done = 0
+
+    def step(state) -> None:
+        progress.n = done + state.passes_done
+        progress.refresh()
+
+    with evaluator, progress:
+        reference = make_reference(spec, evaluator, out, o.reference_spp)
+        for result in run_comparison(spec.source or spec.name, list(o.methods), list(o.spps), out, evaluator,
+                                     reference, mode=o.mode, filter_name=o.filter, seed=o.seed, width=spec.width,
+                                     height=spec.height, pairs=list(o.pairs) if o.pairs else None,
+                                     progress=None if o.quiet else step):
+            records.append(result)
+            done += renders * result.spec["spp"]
+            progress.n = done
+            progress.refresh()
+            if not o.quiet:
+                progress.write(f"  {spec.name}: {result.line()}", file=sys.stderr)
+    export(o, out, say)
+    return records
