@@ -14,6 +14,7 @@ from pathlib import Path
 
 import _cli
 
+
 def options_of(args):
     """The parsed options as one CompareOptions (addon.blender.compare), checked at the door."""
     from addon.blender.compare import CompareOptions, parse_pairs

@@ -13,7 +13,6 @@ import _cli
 from addon.core.render import filters
 from addon.core.samplers import decorrelation, registry
 
-
 OPTIONS = ("spp", "mode", "filter", "radius", "seed", "time_samples", "param", "base", "criterion", "budget",
            "initial", "max_spp", "depth", "threshold", "frame")
 
