@@ -8,9 +8,9 @@ import time
 import numpy as np
 
 from ..core.measures.metrics import error_summary
-from ..core.runs.request import CYCLES_ROWS, route
+from ..core.runs.request import CYCLES_ROWS
 from ..core.study.comparison import native_render, render_once
-from ..core.study.sweep import StudyPoint, StudyRecord, alias_energy, parse_row, point_stream, timed
+from ..core.study.sweep import StudyPoint, StudyRecord, alias_energy, parse_row, timed
 
 _REFERENCES: dict = {}  # per process: (identity key) -> image; the disk cache is reference_for's
 
@@ -26,14 +26,26 @@ def study_reference(spec, evaluator) -> np.ndarray:
     return _REFERENCES[key]
 
 
+def point_request(point: StudyPoint, spec):
+    """The point's run request (runs.run_request: the one door and identity): its row, scene, spp, seed and mode
+    (point.mode, decided when the study was planned: request.row_mode), at the scene's resolution and frame."""
+    from ..core.runs.run_request import RunRequest
+
+    cycles = parse_row(point.method)[0] in CYCLES_ROWS
+    req = RunRequest.from_options(point.method, spec.source or point.scene, evaluator=point.evaluator, spp=point.spp,
+                                  seed=point.seed, mode=None if cycles else point.mode,
+                                  resolution=(spec.width, spec.height), frame=spec.frame)
+    return req.resolved(spec.width, spec.height, spec.frame)
+
+
 def run_point(point: StudyPoint) -> StudyRecord:
     """One study point; imports bpy only for the Cycles evaluator (one Blender state per process)."""
-    from ..core.render.render_job import RenderSpec
     from ..core.scenes.scene_spec import load_scene
 
     spec = load_scene(point.scene)
     if point.resolution:
         spec.resolution = tuple(point.resolution)
+    req = point_request(point, spec)
     t0 = time.perf_counter()
     from .evaluators import open_evaluator
 
@@ -41,29 +53,25 @@ def run_point(point: StudyPoint) -> StudyRecord:
     with evaluator:
         reference = study_reference(spec, evaluator)
         t1 = time.perf_counter()
-        base, _, pattern = parse_row(point.method)  # method@mode, cycles_native[:PATTERN], cycles_identity[:PATTERN]
         repeats = None if point.timed else 0  # an error-only seed: one render, its seconds kept as they are
-        if base in CYCLES_ROWS:
-            camera = "identity" if base != "cycles_native" else None
-            with evaluator.sampling_pattern(pattern):
+        if req.kind in CYCLES_ROWS:
+            camera = "identity" if req.kind != "cycles_native" else None
+            with evaluator.sampling_pattern(req.pattern):
                 image, timing = timed(lambda: native_render(evaluator, point.spp, point.seed, camera), repeats=repeats)
         else:
-            # point.mode is the mode it renders in (request.row_mode, decided when the study was planned)
-            run = RenderSpec(scene=spec.source or point.scene, method=base, spp=point.spp, mode=point.mode,
-                             seed=point.seed, width=spec.width, height=spec.height, frame=spec.frame)
+            run = req.render_spec().validate()
             final, timing = timed(lambda: render_once(run, evaluator), repeats=repeats)
             image = final.image
     if scene is not None:
         import bpy
 
         bpy.data.scenes.remove(scene)
-    from ..core.render.render_job import evaluator_identity
-    from ..core.scenes.scene_spec import content_hash
     from ..core.study.sweep import pattern_fields, spectrum_fields
 
-    # What made the point besides its key: a rerun recomputes points whose scene file or stream has changed.
+    # What made the point besides its key (its request's identity): a rerun recomputes points whose scene file or
+    # stream has changed.
+    identity = req.identity()
     return StudyRecord.of(point, timing, **error_summary(image, reference), **spectrum_fields(image, reference),
-                          **pattern_fields(point.method, point.spp, point.seed), **evaluator_identity(evaluator),
-                          scene_hash=content_hash(spec.source or point.scene), stream=point_stream(point.method),
-                          alias_energy=alias_energy(image, reference, spec), setup_seconds=t1 - t0,
-                          route=route(base, point.mode, point.spp, point.evaluator))
+                          **pattern_fields(point.method, point.spp, point.seed), evaluator=identity["evaluator"],
+                          blender=identity["blender"], scene_hash=identity["scene_hash"], stream=identity["stream"],
+                          alias_energy=alias_energy(image, reference, spec), setup_seconds=t1 - t0, route=req.route)

@@ -35,6 +35,84 @@ class StudyRequest:
     fit_spp: tuple[int, int] | None = None
     target: float = 0.01
 
+    def check(self) -> StudyRequest:
+        """Every option checked before any work (one line naming the bad one; nothing written): each scene x row is
+        a run request through the one door (runs.run_request), the rows' point files made absolute."""
+        return check_study(self)
+
+
+MAX_SEED_COUNT = 100
+MAX_POINTS = 100_000
+
+
+def parse_fit_spp(text: str | None) -> tuple[int, int] | None:
+    """'LOW:HIGH': the spp range the slopes are fitted over (None: every spp of the study)."""
+    if text is None:
+        return None
+    low, colon, high = text.partition(":")
+    if not colon or not low.strip().isdigit() or not high.strip().isdigit() or not 1 <= int(low) < int(high):
+        raise ValueError(f"fit-spp: expects LOW:HIGH with 1 <= LOW < HIGH, e.g. 4:256, got {text!r}")
+    return int(low), int(high)
+
+
+def _check_int(value, name: str, lo: int, hi: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
+        raise ValueError(f"{name}: must be an integer in [{lo}, {hi}], got {value!r}")
+
+
+def _check_positive(value, name: str, hi: float) -> None:
+    import math
+
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) \
+            or not 0.0 < value <= hi:
+        raise ValueError(f"{name}: must be a number in (0, {hi:g}], got {value!r}")
+
+
+def check_study(req: StudyRequest) -> StudyRequest:
+    from ..render.render_job import MAX_SPP
+    from ..runs.request import CYCLES_ROWS, point_count, points_row
+    from ..runs.run_request import RunRequest
+    from ..samplers.decorrelation import check_mode, is_points
+    from ..samplers.registry import check_n, method
+    from ..scenes.scene_spec import load_scene
+    from .sweep import parse_row
+
+    methods = tuple(points_row(m.partition(":")[2]) if is_points(m) else m for m in req.methods)  # absolute
+    rows = {m: parse_row(m, req.evaluator) for m in methods}  # method, method@mode, cycles_native[:PATTERN]
+    ours = [m for m in methods if rows[m][0] not in CYCLES_ROWS and not is_points(m)]
+    for m in methods:
+        if is_points(m) and point_count(m) not in req.spps:
+            raise ValueError(f"spp: {m} holds {point_count(m)} points; add {point_count(m)} to --spp")
+    for spp in req.spps:
+        _check_int(spp, "spp", 1, MAX_SPP)
+        for m in ours:
+            try:
+                check_n(method(rows[m][0]), spp, 2)
+            except ValueError as exc:
+                raise ValueError(f"spp: {spp} is not allowed for {m} ({exc}); drop that value or that method") \
+                    from None
+    if req.seeds is not None:
+        _check_int(req.seeds, "seeds", 1, MAX_SEED_COUNT)
+    _check_int(req.max_seeds, "max-seeds", MIN_SEEDS, MAX_SEED_COUNT)
+    _check_positive(req.precision, "precision", 1.0)
+    _check_positive(req.target, "target", 1e6)
+    if req.mode is not None:
+        check_mode(req.mode)
+    for s in req.scenes:
+        w, h = req.resolution or load_scene(s).resolution
+        for m in methods:  # each row of each scene a run request (at the largest spp it takes)
+            cycles = rows[m][0] in CYCLES_ROWS
+            spp = point_count(m) if is_points(m) else max(req.spps)
+            RunRequest.from_options(m, s, evaluator=req.evaluator, spp=spp, mode=None if cycles else req.mode,
+                                    resolution=(w, h))
+    seeds = req.seeds if req.seeds is not None else req.max_seeds
+    count = len(req.scenes) * (len(methods) + 2 * (req.evaluator == "cycles")) * len(req.spps) * seeds
+    if req.seeds is None:
+        count = min(count, MAX_POINTS)  # adaptive: the cap is an upper bound, not what it runs
+    if count > MAX_POINTS:
+        raise ValueError(f"study: {count} points asked; the limit is {MAX_POINTS}")
+    return replace(req, methods=methods)
+
 
 def reusable(stored: list[StudyRecord], planned: dict[str, StudyPoint], hashes: dict[str, str | None],
              finished: dict[str, StudyRecord]) -> None:
