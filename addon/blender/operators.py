@@ -225,21 +225,19 @@ class SAMPLING_OT_render(JobOperator, bpy.types.Operator):
     bl_options = {"UNDO"}
 
     def make_job(self, context):
-        from ..core.render.render_job import RenderSpec, run_identity
         from ..core.render.run_folder import run_folder_for
-        from ..core.runs.request import resolve_mode
-        from .evaluator import CyclesEvaluator, effective_resolution
+        from .evaluator import effective_resolution
+        from .evaluators import open_evaluator
+        from .runs import ui_request
 
         s = settings(context)
         scene = context.scene
-        width, height = effective_resolution(scene)
         params = {k: v for k, v in method_params(s).items() if v is not None}
-        spec = RenderSpec(scene=scene.name, method=s.method, spp=s.spp, mode=resolve_mode(s.method, asked_mode(s)),
-                          filter=filter_name(s),
-                          radius=s.filter_radius or None, seed=s.seed, width=width, height=height,
-                          frame=scene.frame_current, params=params, time_samples=time_samples(scene)).validate()
-        evaluator = CyclesEvaluator(scene)  # raises ValueError without a camera
-        identity = run_identity(spec, evaluator)
+        req = ui_request(s, scene.name, resolution=effective_resolution(scene), frame=scene.frame_current,
+                         time_samples=time_samples(scene), params=params, filter_name=filter_name(s))
+        spec = req.render_spec().validate()  # the run request: the CLI's door, mode rule and identity
+        evaluator = open_evaluator("cycles", None, scene)[0]  # raises ValueError without a camera
+        identity = req.identity()
         self._out = run_folder_for(output_folder(s), identity)  # named by the run; never another run's folder
         self._spec = spec
         return self._job(spec, evaluator, identity)
@@ -278,17 +276,17 @@ class SAMPLING_OT_render_comparison(JobOperator, bpy.types.Operator):
         s = settings(context)
         methods = parse_list(s.compare_methods, "Methods")  # the CLI's list rule: the same lists refused
         spps = parse_int_list(s.compare_spp, "SPP list")
-        check_plan(methods, spps)
+        check_plan(methods, spps, "cycles", mode=asked_mode(s), filter_name=filter_name(s), seed=s.seed)  # the door
         spec = load_scene(s.scene_name)
         return self._run(spec, methods, spps, output_folder(s, f"compare_{spec.name}"), s)
 
     def _run(self, spec, methods, spps, out, s):
         from ..core.render.reference import reference_for
         from ..core.study.comparison import run_comparison, write_reference
-        from .evaluator import CyclesEvaluator
+        from .evaluators import open_evaluator
         from .scene_builder import scratch_scene
 
-        with scratch_scene(spec) as scene, CyclesEvaluator(scene) as ev:  # no scene left behind
+        with scratch_scene(spec) as scene, open_evaluator("cycles", spec, scene)[0] as ev:  # no scene left behind
             reference, how = reference_for(spec, ev)  # the one reference: same key as the CLI and the study
             write_reference(out, reference, how)
             total, self._lines = len(methods) * len(spps), []

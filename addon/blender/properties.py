@@ -20,8 +20,8 @@ import bpy
 from ..core.render.filters import FILTERS, MITCHELL_PREFIX
 from ..core.samplers.decorrelation import MODES
 from ..core.samplers.registry import METHODS, Method, Param
+from .runs import METHOD_MODE  # the method's own mode (runs.request.resolve_mode): default_mode, else shift
 
-METHOD_MODE = "method"  # the method's own mode (addon.core.runs.request.resolve_mode): its default_mode, else shift
 _MODE_ITEMS = [(METHOD_MODE, "Method's Own", "The method's own decorrelation (regular: shared, sobol_owen: "
                                              "independent, else shift), as render, compare and the study use")] + [
     (m, m.replace("_", " ").title(), f"Per-pixel decorrelation: {m}") for m in MODES]

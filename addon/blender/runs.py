@@ -89,3 +89,18 @@ def run_request(req, out: Path, *, resume: bool = False, progress=None) -> dict:
             if not state.done and progress is not None:
                 progress(state)
     return {"out": str(out), "samples": state.stats["samples"], "timing_s": state.timing}
+
+
+METHOD_MODE = "method"  # the Decorrelation setting "the method's own" (properties.py): no mode asked
+
+
+def ui_request(s, scene: str, *, resolution, frame: int, time_samples: int, params: dict | None, filter_name: str):
+    """Render with Pattern's run request: the panel's settings s (method, spp, mode, seed, filter radius) and what
+    the operator reads from the scene (its resolution, frame, time samples, the method's parameters and the filter
+    the settings name), through the one constructor the CLI uses."""
+    from ..core.runs.run_request import RunRequest
+
+    return RunRequest.from_options(s.method, scene, evaluator="cycles", spp=s.spp,
+                                   mode=None if s.mode == METHOD_MODE else s.mode, filter=filter_name,
+                                   radius=s.filter_radius or None, seed=s.seed, time_samples=time_samples,
+                                   param=params or None, frame=frame, resolution=resolution)
