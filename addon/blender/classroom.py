@@ -26,7 +26,7 @@ from ..core.figures.classroom import ADAPTIVE_SPP, PERIODOGRAM_DRAWS, Preset, pr
 from ..core.figures.palette import OKABE_ITO
 from ..core.measures.metrics import rmse
 from ..core.render.exr_io import srgb_bytes, write_png
-from ..core.render.render_job import RenderSpec, finish, run_render
+from ..core.render.render_job import finish, run_render
 from ..core.samplers.registry import METHODS, generate_many, nearest_n
 from ..core.scenes.scene_spec import load_scene
 from .classroom_live import mitchell_points, reveal_scene
@@ -63,36 +63,40 @@ def _scene_spec(name: str, small: bool, resolution=None):
 
 
 def _reference(spec, frame: int, time_samples: int) -> np.ndarray:
-    """The twin's answer: the exact box integral where it has one (still scenes), else jittered
-    1024 spp (moving scenes: 16 time samples per frame, the motion-blurred truth)."""
-    from ..core.scenes.twins import TwinEvaluator
+    """The one reference of the add-on (core reference_for) through the twin (the evaluator factory): the exact box
+    integral where it has one (still scenes), else jittered 1024 spp (moving scenes: 256 spp of 16 time samples per
+    frame, the motion-blurred truth)."""
+    from ..core.render.reference import reference_for
+    from .evaluators import open_evaluator
 
-    ev = TwinEvaluator(spec)
-    if time_samples == 1 and frame == spec.frame:
-        exact = ev.box_integral()
-        if exact is not None:
-            return exact
-    run = RenderSpec(scene=spec.name, method="jitter", spp=256 if time_samples > 1 else 1024, mode="shift",
-                     seed=987, width=spec.width, height=spec.height, frame=frame, time_samples=16)
-    return finish(run_render(run, ev)).image
+    moving = time_samples > 1 or frame != spec.frame
+    twin, _ = open_evaluator("twin", spec)
+    return reference_for(spec, twin, spp=256 if time_samples > 1 else 1024, frame=frame,
+                         time_samples=16 if moving else 1)[0]
 
 
 @contextlib.contextmanager
 def _cycles(spec):
-    """The Cycles evaluator of a scene built for one figure and removed afterwards."""
-    from .evaluator import CyclesEvaluator
+    """The Cycles evaluator (the evaluator factory) of a scene built for one figure and removed afterwards."""
+    from .evaluators import open_evaluator
     from .scene_builder import scratch_scene
 
-    with scratch_scene(spec) as scene, CyclesEvaluator(scene) as ev:
+    with scratch_scene(spec) as scene, open_evaluator("cycles", spec, scene)[0] as ev:
         yield ev
 
 
 def _render(ev, spec, settings: dict) -> np.ndarray:
-    """One RenderSpec variant (method, spp, mode, time_samples, frame) of the figure's scene: linear image."""
+    """One variant (method, spp, mode, time_samples, frame: RenderSpec settings) of the figure's scene, as a run
+    request through the one door (runs.run_request): linear image."""
+    from ..core.runs.run_request import RunRequest
+
     settings = dict(settings)
-    run = RenderSpec(scene=spec.name, width=spec.width, height=spec.height, frame=settings.pop("frame", spec.frame),
-                     **settings)
-    return finish(run_render(run, ev)).image
+    settings.setdefault("frame", spec.frame)
+    if "params" in settings:
+        settings["param"] = settings.pop("params")
+    req = RunRequest.from_options(settings.pop("method"), spec.name, evaluator="cycles",
+                                  resolution=(spec.width, spec.height), **settings)
+    return finish(run_render(req.render_spec().validate(), ev)).image
 
 
 def _measured_sentence(values: dict[str, float], what: str, digits: int = 3) -> str:
@@ -305,14 +309,13 @@ def _adaptive(p: Preset, out: Path, small: bool, tick) -> Outcome:
     """The lecture's adaptive example (1 spp | 1/2 spp | adaptive | map) with uniform jitter at the same
     total samples beside the adaptive image, each with its RMSE against the exact box integral."""
     from ..core.refine.adaptive import AdaptiveSpec, adaptive_render, half_spp_image
+    from ..core.refine.requests import pixel_centres
 
     spec = _scene_spec(p.scene, small, (48, 32) if small else (96, 64))
     w, h = spec.width, spec.height
     budget = w * h * ADAPTIVE_SPP
     with _cycles(spec) as ev:
-        rows, cols = np.indices((h, w))
-        centres = np.stack([cols.ravel(), rows.ravel()], axis=1)
-        one = ev.render_points(centres, np.full((w * h, 2), 0.5))[:, :3].reshape(h, w, 3)
+        one = pixel_centres(ev, w, h)
         half = half_spp_image(ev, w, h)
         uniform = _render(ev, spec, {"method": "jitter", "spp": ADAPTIVE_SPP, "mode": "shift"})
         result = finish(adaptive_render(AdaptiveSpec(base="sobol", initial=2, budget=budget,
@@ -341,13 +344,13 @@ def _whitted(p: Preset, out: Path, small: bool, tick) -> Outcome:
     """Whitted's recursive refinement: the samples of phases I, II, III over the image, over the outline of the
     true geometry (the scene's analytic twin on the magnified grid), and how many samples land on a thin line."""
     from ..core.refine.whitted import WhittedSpec, whitted_render
-    from ..core.scenes.twins import TwinEvaluator
+    from .evaluators import open_evaluator
 
     spec = _scene_spec(p.scene, small, (12, 8) if small else (24, 16))
     with _cycles(spec) as ev:
         result = finish(whitted_render(WhittedSpec(depth=2, threshold=0.2), ev, spec.width, spec.height))
     factor, unit = (16 if small else 32), 2 ** 3
-    twin = TwinEvaluator(spec)
+    twin, _ = open_evaluator("twin", spec)
     rows, cols = np.indices((spec.height * factor, spec.width * factor))
     truth = twin.values((cols + 0.5) / factor, (rows + 0.5) / factor)
     pts = np.asarray(result.samples, dtype=np.float64).reshape(-1, 3)
@@ -424,3 +427,76 @@ def run_preset(name: str, out_dir, small: bool = False, progress=None) -> Path:
             return stop.value
         if progress is not None:
             progress(done, total)
+
+
+def write_live(name: str, out: Path) -> Path:
+    """DIR/<name>_live.blend: the preset as a live scene in an otherwise empty file."""
+    import bpy
+
+    from .classroom_live import open_live
+    from .evaluator import quiet_stdout
+
+    bpy.ops.wm.read_homefile(use_empty=True)
+    _register_settings()
+    scene = open_live(name)
+    for other in [s for s in bpy.data.scenes if s != scene]:
+        bpy.data.scenes.remove(other)
+    path = (Path(out) / f"{name}_live.blend").resolve()
+    with quiet_stdout():
+        bpy.ops.wm.save_as_mainfile(filepath=str(path), check_existing=False, copy=True)
+    bpy.ops.wm.read_homefile(use_empty=True)
+    return path
+
+
+def _register_settings() -> None:
+    """Register the add-on from the checkout (once) so scene.sampling_lab holds the preset's settings; the installed
+    extension reads the same property group back from the .blend."""
+    import bpy
+
+    if hasattr(bpy.types.Scene, "sampling_lab"):
+        return
+    from .. import register
+
+    register()
+
+
+def _follow(bar, before: int = 0):
+    """A run_preset progress callback moving bar to before + the preset's steps done."""
+    def progress(done: int, total: int) -> None:
+        bar.n = before + done
+        bar.refresh()
+    return progress
+
+
+def run_one(name: str, out: Path, small: bool, bar) -> Path:
+    """One preset's figure with bar(total, name) following its steps."""
+    with bar(preset(name).steps(small), name) as b:
+        return run_preset(name, out, small=small, progress=_follow(b))
+
+
+def run_all(out: Path, small: bool, bar, say=None, live: bool = True) -> list[dict]:
+    """Every preset (one progress bar(total, label) over all their steps, with ETA), its live scene, then
+    DIR/index.html (core.figures.handout). say(line): one line per finished preset (where no bar is shown)."""
+    import bpy
+
+    from ..core.figures.classroom import PRESETS
+    from ..core.figures.handout import write_handout
+
+    out = Path(out)
+    records = []
+    t_all = time.perf_counter()
+    with bar(sum(p.steps(small) for p in PRESETS.values()), "classroom") as b:
+        for name, p in PRESETS.items():
+            b.set_postfix_str(name)
+            before = b.n
+            run_preset(name, out, small=small, progress=_follow(b, before))
+            record = json.loads((out / f"{name}.json").read_text())
+            if live:
+                record["live"] = write_live(name, out).name
+                (out / f"{name}.json").write_text(json.dumps(record, indent=2))
+            records.append(record)
+            _follow(b, before)(p.steps(small), p.steps(small))
+            if say is not None:
+                say(f"{name}: {out / record['figure']} ({record['seconds']:.1f} s)")
+    write_handout(out, records, time.perf_counter() - t_all, small, bpy.app.version_string)
+    return records

@@ -36,26 +36,30 @@ def cache_dir() -> Path:
 
 
 def reference_identity(scene, evaluator, spp: int = REFERENCE_SPP, seed: int = REFERENCE_SEED,
-                       frame: int | None = None) -> dict:
-    """What a reference of this scene (a SceneSpec) through this evaluator depends on."""
+                       frame: int | None = None, time_samples: int = 1) -> dict:
+    """What a reference of this scene (a SceneSpec) through this evaluator depends on (time samples where more
+    than one: a motion-blurred reference)."""
     ev = evaluator_identity(evaluator)
     if frame is None:
         frame = evaluator.scene.frame_current if ev["evaluator"] == "cycles" else scene.frame
+    more = {"time_samples": int(time_samples)} if time_samples != 1 else {}
     return {"scene": scene.name, "scene_hash": content_hash(scene.source or scene.name),
             "width": int(evaluator.width), "height": int(evaluator.height), "spp": int(spp), "seed": int(seed),
-            "frame": int(frame), **ev}
+            "frame": int(frame), **more, **ev}
 
 
 def reference_for(scene, evaluator, *, spp: int = REFERENCE_SPP, seed: int = REFERENCE_SEED,
-                  frame: int | None = None) -> tuple[np.ndarray, dict]:
+                  frame: int | None = None, time_samples: int = 1) -> tuple[np.ndarray, dict]:
     """(image (H, W, 3) float64, how): the reference of scene (a SceneSpec from load_scene) at the
-    evaluator's resolution. how = {'kind', 'spp', 'seed', 'frame', 'key', 'cached', 'identity'}."""
+    evaluator's resolution. how = {'kind', 'spp', 'seed', 'frame', 'key', 'cached', 'identity'}.
+    time_samples > 1: the frame's shutter sampled too (a moving scene's motion-blurred truth; twin only)."""
     if isinstance(spp, bool) or not isinstance(spp, int) or not 1 <= spp <= MAX_SPP:
         raise ValueError(f"reference-spp: must be an integer in [1, {MAX_SPP}], got {spp!r}")
-    identity = reference_identity(scene, evaluator, spp, seed, frame)
+    identity = reference_identity(scene, evaluator, spp, seed, frame, time_samples)
     key = identity_key(identity)
     if identity["evaluator"] == "twin":
-        exact = evaluator.box_integral()
+        # The exact box integral is the scene's own frame, one instant: another frame or a shutter is rendered.
+        exact = evaluator.box_integral() if identity["frame"] == scene.frame and time_samples == 1 else None
         if exact is not None:
             identity = dict(identity, spp=None, seed=None)
             return np.asarray(exact, dtype=np.float64), {"kind": "exact_box_integral", "key": identity_key(identity),
@@ -76,7 +80,7 @@ def reference_for(scene, evaluator, *, spp: int = REFERENCE_SPP, seed: int = REF
 
         run = RenderSpec(scene=scene.source or scene.name, method="jitter" if kind == "twin_jitter" else "random",
                          spp=spp, mode="shift", seed=seed, width=evaluator.width, height=evaluator.height,
-                         frame=identity["frame"])
+                         frame=identity["frame"], time_samples=time_samples)
         image = finish(run_render(run, evaluator)).image
     image = np.asarray(image)[..., :3].astype(np.float64)
     header = {IDENTITY_ATTR: json.dumps(identity, sort_keys=True), "sampling_lab_reference": json.dumps(how)}
