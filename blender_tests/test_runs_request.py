@@ -12,10 +12,10 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+import render  # scripts/render.py (conftest puts scripts/ on sys.path): the CLI's request
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import render  # scripts/render.py (conftest puts scripts/ on sys.path): the CLI's request
 from addon.blender.runs import METHOD_MODE, ui_request
 from addon.core.render.filters import FILTERS
 from addon.core.runs.request import ROW_OPTIONS
@@ -42,7 +42,8 @@ def refusal(build) -> str:
 ui_options = st.fixed_dictionaries({
     "method": st.sampled_from(METHOD_NAMES), "spp": st.sampled_from(SPPS), "mode": st.sampled_from((METHOD_MODE,
                                                                                                     *MODES)),
-    "seed": st.integers(0, 2**40), "filter": st.sampled_from(sorted(FILTERS)), "radius": st.sampled_from((0.0, 0.75, 2.0)),
+    "seed": st.integers(0, 2**40), "filter": st.sampled_from(sorted(FILTERS)),
+    "radius": st.sampled_from((0.0, 0.75, 2.0)),
     "time_samples": st.integers(1, 8), "frame": st.integers(-5, 300), "width": st.integers(1, 64),
     "height": st.integers(1, 64), "scene": st.sampled_from(("edge", "checkerboard", "zone_plate"))})
 

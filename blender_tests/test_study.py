@@ -162,8 +162,8 @@ def test_study_resumes_without_recomputing(small_study, tmp_path):
 @pytest.mark.slow
 def test_dask_local_cluster_survives_a_killed_worker():
     from distributed import Client, as_completed
-    from addon.blender.study_cluster import local_cluster
 
+    from addon.blender.study_cluster import local_cluster
     from addon.blender.study_point import run_point
     from addon.core.study.sweep import plan
 
