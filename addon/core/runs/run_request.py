@@ -219,23 +219,24 @@ class RunRequest:
 
         if self.kind not in ("method", "points"):
             raise ValueError(f"method: {self.row} is not a pattern row; it has no RenderSpec")
-        w, h = (width, height) if width is not None else (self.resolution or PROBE)
-        return RenderSpec(scene=self.scene, method=self.method, spp=self.spp, mode=self.mode or "shift",
-                          filter=self.filter, radius=self.radius, seed=self.seed, width=w, height=h,
+        w, h = (width, height) if width is not None and height is not None else (self.resolution or PROBE)
+        me: Any = self  # a pattern row has every render option set (from_options filled them)
+        return RenderSpec(scene=self.scene, method=self.method, spp=me.spp, mode=self.mode or "shift",
+                          filter=me.filter, radius=self.radius, seed=me.seed, width=w, height=h,
                           frame=frame if frame is not None else (self.frame if self.frame is not None else 1),
-                          time_samples=self.time_samples, params=dict(self.params) or None,
+                          time_samples=me.time_samples, params=dict(self.params) or None,
                           points_sha256=self.points_sha256)
 
     def refinement_spec(self, width: int, height: int):
         """The AdaptiveSpec or WhittedSpec (refine.requests.refinement_spec), validated for width x height."""
         from ..refine.requests import refinement_spec
 
-        o = self.options
+        o: dict[str, Any] = dict(self.options, seed=self.seed, filter=self.filter)
         if self.kind == "whitted":
             return refinement_spec("whitted", width, height, threshold=o["threshold"], depth=o["depth"])
         return refinement_spec("adaptive", width, height, threshold=o["threshold"], base=o["base"],
                                initial=o["initial"], max_spp=o["max_spp"], budget=o["budget"],
-                               criterion=o["criterion"], seed=self.seed, filter=self.filter)
+                               criterion=o["criterion"], seed=o["seed"], filter=o["filter"])
 
     def spec_fields(self) -> dict[str, Any]:
         """The identity's spec: what the run renders (its RenderSpec; a refinement's spec; a Cycles row's)."""

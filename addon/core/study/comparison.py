@@ -277,12 +277,12 @@ def run_native_job(req: RunRequest, evaluator, folder: Path, reference: np.ndarr
     if found is not None:
         return found
     camera = "identity" if req.kind == IDENTITY else None
+    spp, seed, (w, h) = int(req.spp or 0), int(req.seed or 0), req.resolution or (1, 1)  # set by from_options
     with evaluator.sampling_pattern(req.pattern):  # one switch: each timed render is the pattern's own
-        image, timing = timed(lambda: native_render(evaluator, req.spp, req.seed, camera))
+        image, timing = timed(lambda: native_render(evaluator, spp, seed, camera))
     own = f"Cycles {req.pattern.replace('_', ' ').lower()}" if req.pattern else "Cycles' own sampler"
     label = own + (" (identity camera)" if camera else "")
-    w, h = req.resolution
-    samples = w * h * req.spp
+    samples = w * h * spp
     return ComparisonResult(identity["spec"], identity["evaluator"], label, samples,
                             {"samples": samples, "route": req.route}, error_summary(image, reference), timing,
                             identity, folder).write(image)
