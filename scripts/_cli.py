@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import re
 import sys
@@ -22,6 +21,9 @@ ROOT = Path(__file__).resolve().parent.parent
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+
+from addon.core.common.options import check_float, check_int, in_file, json_default, parse_params  # noqa: E402,F401
+from addon.core.runs.run_request import parse_resolution  # noqa: E402,F401
 
 LAB_VERB: str | None = None  # "./scripts/lab VERB" when scripts/lab.py runs this script: its messages name that
 
@@ -165,35 +167,7 @@ def _progress_open() -> bool:
 
 
 def print_json(obj) -> None:
-    print(json.dumps(obj, indent=2, sort_keys=False, default=_json_default))
-
-
-def _json_default(o):
-    import numpy as np
-
-    if isinstance(o, np.integer):
-        return int(o)
-    if isinstance(o, np.floating):
-        return float(o)
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    if isinstance(o, Path):
-        return str(o)
-    raise TypeError(f"not JSON serializable: {type(o).__name__}")
-
-
-def parse_params(items: list[str] | None) -> dict:
-    """``key=value`` pairs; values parsed as JSON where they parse (numbers, true/false), else strings."""
-    out = {}
-    for item in items or []:
-        if "=" not in item:
-            raise UsageError(f"--param expects key=value, got {item!r}")
-        key, value = item.split("=", 1)
-        try:
-            out[key] = json.loads(value)
-        except json.JSONDecodeError:
-            out[key] = value
-    return out
+    print(json.dumps(obj, indent=2, sort_keys=False, default=json_default))
 
 
 def parse_int_list(text: str, name: str) -> list[int]:
@@ -217,35 +191,6 @@ def _usage(parse, text, name):
         raise UsageError(str(exc)) from None
 
 
-def check_int(value, name: str, lo: int, hi: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, int) or not lo <= value <= hi:
-        raise UsageError(f"{name}: must be an integer in [{lo}, {hi}], got {value!r}")
-    return value
-
-
-def check_float(value, name: str, lo: float, hi: float, *, open_low: bool = False) -> float:
-    ok = isinstance(value, (int, float)) and math.isfinite(value) and value <= hi and (
-        value > lo if open_low else value >= lo)
-    if not ok:
-        raise UsageError(f"{name}: must be a number in {'(' if open_low else '['}{lo:g}, {hi:g}], got {value!r}")
-    return float(value)
-
-
-def parse_resolution(text: str | None, name: str = "--resolution"):
-    """'WxH' -> (W, H), each side in [1, 8192]; None for None/empty."""
-    if not text:
-        return None
-    from addon.core.render.render_job import MAX_SIDE
-
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise UsageError(f"{name} expects WxH (e.g. 96x64), got {text!r}") from None
-    if not (1 <= w <= MAX_SIDE and 1 <= h <= MAX_SIDE):
-        raise UsageError(f"{name}: each side must be in [1, {MAX_SIDE}], got {text}")
-    return w, h
-
-
 def out_dir(path, name: str = "--out") -> Path:
     from addon.core.render.run_folder import check_out_dir
 
@@ -256,17 +201,3 @@ def out_file(path, suffixes: tuple[str, ...], name: str = "--out") -> Path:
     from addon.core.render.run_folder import check_out_file
 
     return check_out_file(Path(path), suffixes, name)
-
-
-def in_file(path, suffixes: tuple[str, ...], name: str) -> Path:
-    """An existing readable file with one of the suffixes."""
-    path = Path(path)
-    if path.suffix not in suffixes:
-        raise UsageError(f"{name}: must end in {' or '.join(suffixes)}, got {path.name}")
-    if not path.exists():
-        raise UsageError(f"{name}: no such file {path}")
-    if not path.is_file():
-        raise UsageError(f"{name}: {path} is not a file")
-    if not os.access(path, os.R_OK):
-        raise UsageError(f"{name}: {path} is not readable")
-    return path

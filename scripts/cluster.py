@@ -20,30 +20,11 @@ import sys
 
 import _cli
 
-ROLES = {"scheduler": "distributed.cli.dask_scheduler", "worker": "distributed.cli.dask_worker"}
-
-
-def checkout_env(env=None) -> dict:
-    """The environment a scheduler or worker needs: this checkout first on PYTHONPATH."""
-    env = dict(os.environ if env is None else env)
-    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(_cli.ROOT), env.get("PYTHONPATH")]))
-    return env
-
-
-def command(args, extra: list[str]) -> list[str]:
-    argv = [sys.executable, "-m", ROLES[args.role]]
-    if args.role == "worker":
-        if not args.address or "://" not in args.address or args.address.startswith("-"):
-            raise _cli.UsageError("ADDRESS: a worker needs the scheduler's address, e.g. tcp://HOST:8786 (the "
-                                  "line 'Scheduler at:' of ./scripts/lab cluster scheduler)")
-        argv += [args.address, "--nthreads", "1"]
-    elif args.address:
-        raise _cli.UsageError(f"ADDRESS: only a worker takes the scheduler's address, got {args.address!r}")
-    return argv + extra
-
 
 def main(args) -> int:
-    argv = command(args, args.extra)
+    from addon.blender.study_cluster import checkout_env, dask_command
+
+    argv = dask_command(args.role, args.address, args.extra)
     print(f"==> {args.role}: {' '.join(['dask', args.role, *argv[3:]])} (PYTHONPATH starts with {_cli.ROOT})",
           file=sys.stderr, flush=True)
     os.execve(sys.executable, argv, checkout_env())
@@ -52,7 +33,7 @@ def main(args) -> int:
 
 if __name__ == "__main__":
     p = _cli.parser(__doc__)
-    p.add_argument("role", choices=tuple(ROLES), help="scheduler or worker")
+    p.add_argument("role", choices=("scheduler", "worker"), help="scheduler or worker")
     p.add_argument("address", nargs="?", default=None, help="the scheduler's address (worker only)")
     p.add_argument("extra", nargs=argparse.REMAINDER, help="options passed to Dask as they are")
     _cli.run(main, p)

@@ -14,21 +14,11 @@ import _cli
 
 
 def main(args) -> int:
+    from addon.blender.runs import reference_image
     from addon.core.render.exr_io import write_exr
-    from addon.core.render.render_job import MAX_SPP
-    from addon.core.scenes.scene_spec import load_scene
 
-    spec = load_scene(args.scene)
-    if args.resolution:
-        spec.resolution = _cli.parse_resolution(args.resolution)
-    _cli.check_int(args.spp, "--spp", 1, MAX_SPP)
     out = _cli.out_file(args.out, (".exr",))
-    from addon.blender.evaluators import open_evaluator
-    from addon.core.render.reference import reference_for
-
-    evaluator, _ = open_evaluator(args.evaluator, spec)
-    with evaluator as ev:
-        image, how = reference_for(spec, ev, spp=args.spp)
+    image, how = reference_image(args.scene, args.evaluator, args.spp, _cli.parse_resolution(args.resolution))
     write_exr(out, image, {"sampling_lab_reference": json.dumps(how, default=str)})
     print(json.dumps(dict(how, out=str(out)), default=str))
     return 0

@@ -104,3 +104,20 @@ def ui_request(s, scene: str, *, resolution, frame: int, time_samples: int, para
                                    mode=None if s.mode == METHOD_MODE else s.mode, filter=filter_name,
                                    radius=s.filter_radius or None, seed=s.seed, time_samples=time_samples,
                                    param=params or None, frame=frame, resolution=resolution)
+
+
+def reference_image(scene: str, evaluator: str, spp: int, resolution=None):
+    """(image, how) of a scene's one reference (core reference_for) through the factory's evaluator."""
+    from ..core.common.options import check_int
+    from ..core.render.reference import reference_for
+    from ..core.render.render_job import MAX_SPP
+    from ..core.scenes.scene_spec import load_scene
+    from .evaluators import open_evaluator
+
+    spec = load_scene(scene)
+    if resolution:
+        spec.resolution = resolution
+    check_int(spp, "--spp", 1, MAX_SPP)
+    ev, _ = open_evaluator(evaluator, spec)
+    with ev:
+        return reference_for(spec, ev, spp=spp)

@@ -14,6 +14,31 @@ CONNECT_S = 10  # seconds to reach a scheduler
 POINT_MODULE = "addon.blender.study_point"  # what the scheduler (to read the graph) and the workers import
 
 
+ROLES = {"scheduler": "distributed.cli.dask_scheduler", "worker": "distributed.cli.dask_worker"}
+
+
+def checkout_env(env=None) -> dict:
+    """The environment a scheduler or worker needs: this checkout first on PYTHONPATH."""
+    env = dict(os.environ if env is None else env)
+    env["PYTHONPATH"] = os.pathsep.join(filter(None, [str(ROOT), env.get("PYTHONPATH")]))
+    return env
+
+
+def dask_command(role: str, address: str | None, extra: list[str]) -> list[str]:
+    """The argv of Dask's own scheduler or worker (one thread a worker: one Blender state per process)."""
+    import sys
+
+    argv = [sys.executable, "-m", ROLES[role]]
+    if role == "worker":
+        if not address or "://" not in address or address.startswith("-"):
+            raise ValueError("ADDRESS: a worker needs the scheduler's address, e.g. tcp://HOST:8786 (the line "
+                             "'Scheduler at:' of ./scripts/lab cluster scheduler)")
+        argv += [address, "--nthreads", "1"]
+    elif address:
+        raise ValueError(f"ADDRESS: only a worker takes the scheduler's address, got {address!r}")
+    return argv + extra
+
+
 def worker_wait_s() -> float:
     """Seconds for a first worker to join (SAMPLING_LAB_WORKER_WAIT_S, default 60)."""
     return float(os.environ.get("SAMPLING_LAB_WORKER_WAIT_S", "60"))

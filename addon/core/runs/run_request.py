@@ -259,6 +259,21 @@ class RunRequest:
 
 
 
+def parse_resolution(text: str | None, name: str = "--resolution") -> tuple[int, int] | None:
+    """'WxH' -> (W, H), each side in [1, MAX_SIDE]; None for None or empty (the scene's own)."""
+    from ..render.render_job import MAX_SIDE
+
+    if not text:
+        return None
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ValueError(f"{name} expects WxH (e.g. 96x64), got {text!r}") from None
+    if not (1 <= w <= MAX_SIDE and 1 <= h <= MAX_SIDE):
+        raise ValueError(f"{name}: each side must be in [1, {MAX_SIDE}], got {text}")
+    return w, h
+
+
 BLEND_MAGIC = (b"BLENDER", b"\x1f\x8b", b"\x28\xb5\x2f\xfd")  # plain, gzip, zstd
 
 
