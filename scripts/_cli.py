@@ -63,14 +63,6 @@ def as_typed(message: str, arg_parser: argparse.ArgumentParser) -> str:
     return message
 
 
-def named(option: str, check, *args, **kwargs):
-    """check(*args, **kwargs), its ValueError told as the option the user typed ('method: x' -> '--base: x')."""
-    try:
-        return check(*args, **kwargs)
-    except ValueError as exc:
-        raise UsageError(f"{option}: {_NAME.sub('', one_line(exc), count=1)}") from None
-
-
 def script_argv() -> list[str]:
     """Arguments meant for the script: those after ``--`` inside Blender, else sys.argv[1:]."""
     argv = sys.argv

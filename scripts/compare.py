@@ -17,21 +17,13 @@ import _cli
 
 def options_of(args):
     """The parsed options as one CompareOptions (addon.blender.compare), checked at the door."""
-    from addon.blender.compare import CompareOptions, parse_pairs
-    from addon.core.runs.request import points_row
-    from addon.core.samplers.decorrelation import is_points
+    from addon.blender.compare import CompareOptions
 
-    pairs = parse_pairs(args.pairs)
-    methods = [m for m, _ in pairs] if pairs else _cli.parse_list(args.methods, "--methods")
-    methods = [points_row(m.partition(":")[2]) if is_points(m) else m for m in methods]  # absolute paths
-    pairs = tuple((points_row(m.partition(":")[2]) if is_points(m) else m, k) for m, k in pairs) if pairs else None
-    spps = [k for _, k in pairs] if pairs else _cli.parse_int_list(args.spp, "--spp")
-    o = CompareOptions(tuple(_cli.parse_list(args.scene, "--scene")), tuple(dict.fromkeys(methods)),
-                       tuple(dict.fromkeys(spps)), Path(args.out), pairs, args.evaluator, args.mode, args.filter,
-                       args.seed, _cli.parse_resolution(args.resolution), args.reference_spp, args.magnify,
-                       args.error_scale, not args.no_board, args.quiet)
-    o.check()
-    return o
+    return CompareOptions.parse(args.scene, args.methods, args.spp, args.pairs, out=Path(args.out),
+                                evaluator=args.evaluator, mode=args.mode, filter=args.filter, seed=args.seed,
+                                resolution=_cli.parse_resolution(args.resolution), reference_spp=args.reference_spp,
+                                magnify=args.magnify, error_scale=args.error_scale, board=not args.no_board,
+                                quiet=args.quiet)
 
 
 def run(args):

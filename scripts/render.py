@@ -13,15 +13,12 @@ import _cli
 from addon.core.render import filters
 from addon.core.samplers import decorrelation, registry
 
-OPTIONS = ("spp", "mode", "filter", "radius", "seed", "time_samples", "param", "base", "criterion", "budget",
-           "initial", "max_spp", "depth", "threshold", "frame")
-
 
 def request_of(args):
     """The run request of the parsed options (addon.core.runs.run_request: the one constructor and its door)."""
-    from addon.core.runs.run_request import RunRequest
+    from addon.core.runs.run_request import OPTIONS, RunRequest
 
-    options = {k: getattr(args, k) for k in OPTIONS}
+    options = {k: getattr(args, k) for k in OPTIONS if k != "resolution"}
     options["param"] = _cli.parse_params(args.param) if args.param else None
     return RunRequest.from_options(args.method, args.scene, evaluator=args.evaluator,
                                    resolution=_cli.parse_resolution(args.resolution), **options)

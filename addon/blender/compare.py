@@ -30,6 +30,26 @@ class CompareOptions:
     board: bool = True
     quiet: bool = False
 
+    @classmethod
+    def parse(cls, scenes: str, methods: str, spps: str, pairs: str | None, **options) -> CompareOptions:
+        """From the texts the CLI and the UI take ('a,b', 'jitter,points:mine.npy', '1,16', 'regular:1,...'), by
+        the one list rule; point files made absolute; checked at the door."""
+        from ..core.common.lists import parse_int_list, parse_list
+        from ..core.runs.request import points_row
+        from ..core.samplers.decorrelation import is_points
+
+        def absolute(m: str) -> str:
+            return points_row(m.partition(":")[2]) if is_points(m) else m
+
+        plan = parse_pairs(pairs)
+        rows = [m for m, _ in plan] if plan else parse_list(methods, "--methods")
+        counts = [k for _, k in plan] if plan else parse_int_list(spps, "--spp")
+        o = cls(tuple(parse_list(scenes, "--scene")), tuple(dict.fromkeys(map(absolute, rows))),
+                tuple(dict.fromkeys(counts)), pairs=tuple((absolute(m), k) for m, k in plan) if plan else None,
+                **options)
+        o.check()
+        return o
+
     @property
     def plan(self) -> list[tuple[str, int]]:
         return list(self.pairs) if self.pairs else [(m, k) for k in self.spps for m in self.methods]
