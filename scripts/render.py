@@ -50,7 +50,8 @@ def build_parser():
     p = _cli.parser(__doc__)
     p.add_argument("--scene", required=True, help="scene name from scenes/ or a .blend file")
     p.add_argument("--method", default="jitter",
-                   help=f"one of: {', '.join(registry.METHODS)}, adaptive / whitted, or points:FILE (.npy/.csv)")
+                   help=f"one of: {', '.join(registry.METHODS)}, adaptive / whitted, points:FILE (.npy/.csv), "
+                        "cycles_native[:PATTERN] or cycles_identity[:PATTERN] (Cycles' own sampler)")
     p.add_argument("--base", default=None, help="adaptive: the base pattern (a registry name)")
     p.add_argument("--criterion", default=None,
                    help="adaptive: comma-separated criteria with optional weights, e.g. contrast,object_id:2")

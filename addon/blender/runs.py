@@ -80,6 +80,18 @@ def run_request(req, out: Path, *, resume: bool = False, progress=None) -> dict:
                   "seconds": time.perf_counter() - t0}
         write_run(out, result["image"], identity, record)
         return {"out": str(out), "stats": result["stats"]}
+    if req.kind in ("cycles_native", "cycles_identity"):  # Cycles' own sampler (BOX), its own camera or ours
+        from ..core.study.comparison import native_render
+
+        with evaluator, evaluator.sampling_pattern(req.pattern):
+            identity = req.identity()
+            check_not_another_run(out, identity)
+            image, timing = native_render(evaluator, req.spp, req.seed,
+                                          "identity" if req.kind == "cycles_identity" else None)
+        samples = width * height * req.spp
+        write_run(out, image, identity, {"method": req.row, "scene": req.scene, "route": req.route,
+                                         "stats": {"samples": samples}}, timing)
+        return {"out": str(out), "samples": samples, "timing_s": timing}
     spec = req.render_spec(width, height, req.frame).validate()
     with evaluator:
         job = render_run(spec, evaluator, out, resume=resume, identity=req.identity(),
