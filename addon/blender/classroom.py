@@ -27,6 +27,7 @@ from ..core.figures.palette import OKABE_ITO
 from ..core.measures.metrics import rmse
 from ..core.render.exr_io import srgb_bytes, write_png
 from ..core.render.render_job import finish, run_render
+from ..core.runs.run_request import RunRequest
 from ..core.samplers.registry import METHODS, generate_many, nearest_n
 from ..core.scenes.scene_spec import load_scene
 from .classroom_live import mitchell_points, reveal_scene
@@ -88,8 +89,6 @@ def _cycles(spec):
 def _render(ev, spec, settings: dict) -> np.ndarray:
     """One variant (method, spp, mode, time_samples, frame: RenderSpec settings) of the figure's scene, as a run
     request through the one door (runs.run_request): linear image."""
-    from ..core.runs.run_request import RunRequest
-
     settings = dict(settings)
     settings.setdefault("frame", spec.frame)
     if "params" in settings:
@@ -308,7 +307,7 @@ def _mitchell_incremental(p: Preset, out: Path, small: bool, tick) -> Outcome:
 def _adaptive(p: Preset, out: Path, small: bool, tick) -> Outcome:
     """The lecture's adaptive example (1 spp | 1/2 spp | adaptive | map) with uniform jitter at the same
     total samples beside the adaptive image, each with its RMSE against the exact box integral."""
-    from ..core.refine.adaptive import AdaptiveSpec, adaptive_render, half_spp_image
+    from ..core.refine.adaptive import adaptive_render, half_spp_image
     from ..core.refine.requests import pixel_centres
 
     spec = _scene_spec(p.scene, small, (48, 32) if small else (96, 64))
@@ -318,8 +317,9 @@ def _adaptive(p: Preset, out: Path, small: bool, tick) -> Outcome:
         one = pixel_centres(ev, w, h)
         half = half_spp_image(ev, w, h)
         uniform = _render(ev, spec, {"method": "jitter", "spp": ADAPTIVE_SPP, "mode": "shift"})
-        result = finish(adaptive_render(AdaptiveSpec(base="sobol", initial=2, budget=budget,
-                                                     criteria={"contrast": 1.0, "gradient": 0.5}), ev, w, h))
+        req = RunRequest.from_options("adaptive", spec.name, base="sobol", initial=2, budget=budget,
+                                      criterion="contrast,gradient:0.5", resolution=(w, h))  # the one door
+        result = finish(adaptive_render(req.refinement_spec(w, h), ev, w, h))
     reference = _reference(spec, spec.frame, 1)
     jitter = f"uniform jitter {ADAPTIVE_SPP} spp"
     images = {"1 spp": one, "1/2 spp": half, jitter: uniform, "adaptive": result.image}
@@ -343,12 +343,14 @@ WHITTED_PHASES = {1: OKABE_ITO["blue"], 2: OKABE_ITO["bluish_green"], 3: OKABE_I
 def _whitted(p: Preset, out: Path, small: bool, tick) -> Outcome:
     """Whitted's recursive refinement: the samples of phases I, II, III over the image, over the outline of the
     true geometry (the scene's analytic twin on the magnified grid), and how many samples land on a thin line."""
-    from ..core.refine.whitted import WhittedSpec, whitted_render
+    from ..core.refine.whitted import whitted_render
     from .evaluators import open_evaluator
 
     spec = _scene_spec(p.scene, small, (12, 8) if small else (24, 16))
     with _cycles(spec) as ev:
-        result = finish(whitted_render(WhittedSpec(depth=2, threshold=0.2), ev, spec.width, spec.height))
+        rspec = RunRequest.from_options("whitted", spec.name, depth=2, threshold=0.2).refinement_spec(spec.width,
+                                                                                                     spec.height)
+        result = finish(whitted_render(rspec, ev, spec.width, spec.height))
     factor, unit = (16 if small else 32), 2 ** 3
     twin, _ = open_evaluator("twin", spec)
     rows, cols = np.indices((spec.height * factor, spec.width * factor))

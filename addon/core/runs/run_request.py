@@ -150,7 +150,7 @@ class RunRequest:
                   seed=(DEFAULTS["seed"] if given["seed"] is None else given["seed"]) if adaptive else None,
                   frame=given["frame"], resolution=given["resolution"], refinement=_frozen(values))
         req._check_frame()
-        req.refinement_spec(*(req.resolution or (8, 8)))  # every option checked before any work
+        req.refinement_spec(*(req.resolution or PROBE))  # every option checked now (again at the scene's size)
         if adaptive:
             from ..refine.requests import parse_criteria
 
