@@ -189,3 +189,15 @@ def test_a_resolved_request_is_what_the_render_job_identifies():
     assert req.mode == "independent"  # the one mode rule: the registry's default_mode
     assert req.identity() == run_identity(req.render_spec().validate(), TwinEvaluator(load_scene("edge")))
     assert replace(req, seed=5).identity() != req.identity()
+
+
+@FAST
+@given(st.sampled_from(("jitter", "halton", "sobol_owen")), st.sampled_from(MODES), st.sampled_from(MODES))
+def test_a_rows_own_mode_and_another_mode_asked_is_refused_not_ignored(method, own, asked):
+    row = f"{method}@{own}"
+    if own == asked:
+        assert RunRequest.from_options(row, "edge", mode=asked, spp=16).mode == own
+        return
+    said = refusal(lambda: RunRequest.from_options(row, "edge", mode=asked, spp=16))
+    assert said == refusal(lambda: cli_request(["--scene", "edge", "--method", row, "--mode", asked]))
+    assert said.startswith("mode: ") and row in said and "\n" not in said

@@ -174,6 +174,8 @@ class RunRequest:
                   spp=values["spp"], mode=None, filter=values["filter"], radius=values["radius"], seed=values["seed"],
                   time_samples=values["time_samples"], params=_frozen(params), frame=given["frame"],
                   resolution=given["resolution"])
+        if at_mode and given["mode"] is not None and given["mode"] != at_mode:
+            raise ValueError(f"mode: {row} renders in {at_mode}; --mode {given['mode']} would be ignored (give one)")
         try:
             mode = resolve_mode(base, at_mode or given["mode"])
             if points:

@@ -74,12 +74,13 @@ def comparison_requests(scene: str, plan: list[tuple[str, int]], evaluator: str 
                         height: int = 1) -> list[RunRequest]:
     """One run request per (row, spp) of a comparison, through the one door: compare's options are every column's,
     so an option a column does not use (--mode or a filter other than box for Cycles' own sampler) is refused
-    naming it and the column."""
+    naming it and the column; a method@mode column keeps its own mode."""
     requests = []
     for name, spp in plan:
         cycles = name.partition(":")[0] in CYCLES_ROWS
         requests.append(RunRequest.from_options(
-            name, scene, evaluator=evaluator, spp=spp, mode=mode, seed=seed, resolution=(width, height),
+            name, scene, evaluator=evaluator, spp=spp, mode=None if "@" in name else mode, seed=seed,
+            resolution=(width, height),
             filter=None if cycles and filter_name in (None, "box") else filter_name))
     return requests
 

@@ -103,7 +103,8 @@ def check_study(req: StudyRequest) -> StudyRequest:
         for m in methods:  # each row of each scene a run request (at the largest spp it takes)
             cycles = rows[m][0] in CYCLES_ROWS
             spp = point_count(m) if is_points(m) else max(req.spps)
-            RunRequest.from_options(m, s, evaluator=req.evaluator, spp=spp, mode=None if cycles else req.mode,
+            own = cycles or "@" in m  # Cycles' own sampler, or method@mode: the row's own mode
+            RunRequest.from_options(m, s, evaluator=req.evaluator, spp=spp, mode=None if own else req.mode,
                                     resolution=(w, h))
     seeds = req.seeds if req.seeds is not None else req.max_seeds
     count = len(req.scenes) * (len(methods) + 2 * (req.evaluator == "cycles")) * len(req.spps) * seeds
