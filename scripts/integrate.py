@@ -3,10 +3,18 @@
   ./scripts/lab integrate                                  # JSON on stdout (default methods, n = 2^4 .. 2^14)
   ./scripts/lab integrate --table                          # the markdown table instead
   ./scripts/lab integrate --methods random,jitter --max-log2 12 --seeds 16 --out out/integrate
+  ./scripts/lab integrate --domain disc --table             # over the disc of radius 0.5 centred at (0.5, 0.5)
 
 Each method integrates random discs, half-planes (Heaviside) and Gaussians with n points for --seeds seeds; the mean
 squared error against the exact integrals is fitted as n^slope. A method written METHOD:key=value[:key=value...]
-takes those parameters (e.g. halton:randomize=owen); the default list randomizes the deterministic ones.
+takes those parameters (e.g. halton:randomize=owen); the default list randomizes the deterministic ones. lloyd and
+fpo (and best candidate in the disc) run to n = 256 in the default list (their generation grows faster than n;
+measures/integrands.py gives the times); named in --methods they run every n asked.
+
+--domain disc: the points are the methods' patterns in the disc (Poisson disk and best candidate natively, every other
+method through Shirley & Chiu's concentric map) and the integrands live in it: discs inside it, its segments cut by
+half-planes, a centred Gaussian and plane waves cos(k.x + phi), each with its integral from geometry (Bessel J_1 for
+the waves). A points:FILE row then holds points in the disc.
 """
 
 from __future__ import annotations
@@ -16,12 +24,19 @@ import time
 
 import _cli
 
-from addon.core.measures.integrands import FAMILIES, PUBLISHED, convergence, instances
+from addon.core.measures.integrands import (
+    DEFAULT_MAX_N,
+    DEFAULT_ROWS,
+    DISC_DEFAULT_ROWS,
+    PUBLISHED,
+    convergence,
+    estimate,
+    families,
+    instances,
+)
 from addon.core.samplers.registry import METHODS, check_params, method
 
-DEFAULT_METHODS = ("random,jitter,nrooks,cmj,oa_bose,sobol,sobol:randomize=owen,sobol_owen,halton:randomize=owen,"
-                   "faure:randomize=owen,pmj02,lattice:randomize=shift,kronecker:randomize=shift,"
-                   "fibonacci:randomize=shift,korobov:randomize=shift")
+DEFAULT_METHODS = ",".join(DEFAULT_ROWS)
 
 
 def parse_row(text: str) -> tuple[str, dict]:
@@ -40,7 +55,7 @@ def parse_row(text: str) -> tuple[str, dict]:
 
 
 def table(results: dict) -> str:
-    names = list(FAMILIES)
+    names = list(results["config"]["families"])
     head = " | ".join(f"{f} slope" for f in names)
     lines = [f"| method | {head} | Pilleboue et al. 2015 (discontinuous / smooth) |",
              "|---|" + "---|" * (len(names) + 1)]
@@ -48,21 +63,28 @@ def table(results: dict) -> str:
         cells = [f"mse {r[f]['mse'][0]:.3g} at n = {r['n'][0]}" if r[f]["slope"] is None else
                  f"{r[f]['slope']:.2f} ± {r[f]['slope_stderr']:.2f}" for f in names]
         published = PUBLISHED.get(row)
+        if r.get("n_cap"):
+            cells[0] += f" (n ≤ {r['n_cap']})"
         lines.append(f"| {row} | " + " | ".join(cells) + " | "
                      + (f"{published[0]:g} / {published[1]:g}" if published else "–") + " |")
     return "\n".join(lines)
 
 
-def point_file_errors(row: str, problems: dict) -> dict:
+def point_file_errors(row: str, problems: dict, domain: str = "square") -> dict:
     """A point file's mean squared integration error per family at its n (one set: no seeds, no slope)."""
     import numpy as np
 
+    from addon.core.samplers.domain import inside_disc
     from addon.core.samplers.point_files import load_point_file
 
     x = load_point_file(row.partition(":")[2], label="--methods", dim=2)
+    if domain == "disc" and not inside_disc(x, 1e-12).all():
+        outside = int((~inside_disc(x, 1e-12)).sum())
+        raise _cli.UsageError(f"--methods: {row.partition(':')[2]} has {outside} of {len(x)} points outside the disc "
+                              "of radius 0.5 centred at (0.5, 0.5) (--domain disc integrates over it)")
     out: dict = {"n": [len(x)]}
     for name, (q, exact) in problems.items():
-        e = FAMILIES[name].value(x, q).mean(axis=1) - exact
+        e = estimate(name, x, q, domain) - exact
         out[name] = {"mse": [float(np.mean(e * e))], "slope": None, "slope_stderr": None}
     return out
 
@@ -70,22 +92,32 @@ def point_file_errors(row: str, problems: dict) -> dict:
 def main(args) -> int:
     from addon.core.samplers.decorrelation import is_points
 
-    rows = [parse_row(r) for r in _cli.parse_list(args.methods, "--methods")]
+    domain = args.domain
+    default = args.methods is None
+    texts = _cli.parse_list(args.methods or ",".join(DISC_DEFAULT_ROWS if domain == "disc" else DEFAULT_ROWS),
+                            "--methods")
+    rows = [parse_row(r) for r in texts]
     lo = _cli.check_int(args.min_log2, "--min-log2", 0, 20)
     hi = _cli.check_int(args.max_log2, "--max-log2", lo + 1, 20)
     seeds = _cli.check_int(args.seeds, "--seeds", 2, 1000)
     count = _cli.check_int(args.instances, "--instances", 1, 1000)
     out = _cli.out_dir(args.out) if args.out else None
-    problems = instances(args.seed, count)
+    problems = instances(args.seed, count, domain)
     ns = [2**k for k in range(lo, hi + 1)]
     results: dict = {"config": {"n": ns, "seeds": seeds, "instances": count, "instance_seed": args.seed,
-                                "families": list(FAMILIES)}, "published": PUBLISHED, "methods": {}}
+                                "domain": domain, "families": list(families(domain))}, "published": PUBLISHED,
+                     "methods": {}}
     bar = _cli.progress_bar(len(rows), "integrate", "method", quiet=args.quiet)
-    for (name, params), text in zip(rows, _cli.parse_list(args.methods, "--methods")):
+    for (name, params), text in zip(rows, texts):
         start, cpu = time.perf_counter(), time.process_time()
-        fit = point_file_errors(name, problems) if is_points(name) else convergence(name, ns, seeds, problems,
-                                                                                       **params)
-        results["methods"][text] = {"method": name, "params": params, **fit,
+        cap = DEFAULT_MAX_N.get(text) if default else None
+        if is_points(name):
+            fit = point_file_errors(name, problems, domain)
+        else:
+            fit = convergence(name, ns, seeds, problems, domain=domain, max_n=cap, **params)
+        where = ("native" if METHODS[name].disc is not None else "concentric map") if not is_points(name) else "file"
+        results["methods"][text] = {"method": name, "params": params, **fit, "n_cap": cap,
+                                    **({"disc_points": where} if domain == "disc" else {}),
                                     "seconds": round(time.perf_counter() - start, 2),
                                     "cpu_seconds": round(time.process_time() - cpu, 2)}
         bar.update()
@@ -103,8 +135,11 @@ def main(args) -> int:
 
 if __name__ == "__main__":
     p = _cli.parser(__doc__)
-    p.add_argument("--methods", default=DEFAULT_METHODS,
-                   help=f"comma-separated METHOD[:key=value...] (methods: {', '.join(METHODS)})")
+    p.add_argument("--methods", default=None,
+                   help=f"comma-separated METHOD[:key=value...] (default: {DEFAULT_METHODS}; in the disc also poisson, "
+                        f"best_candidate; methods: {', '.join(METHODS)})")
+    p.add_argument("--domain", default="square", choices=("square", "disc"),
+                   help="integrate over the unit square (default) or the disc of radius 0.5 centred at (0.5, 0.5)")
     p.add_argument("--min-log2", type=int, default=4, help="smallest n = 2^K (default 4)")
     p.add_argument("--max-log2", type=int, default=14, help="largest n = 2^K (default 14)")
     p.add_argument("--seeds", type=int, default=16, help="randomizations per n (default 16)")
