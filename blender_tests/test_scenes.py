@@ -18,7 +18,7 @@ from addon.core.scenes.twins import TwinEvaluator
 # phase up to ~230 rad: ~3e-5 measured, 1e-4 allowed.
 VALUE_TOLERANCE = {"zone_plate": 1e-4}
 EDGE_PX = 1e-4  # a sample that differs must sit within this many pixels of a colour edge
-ALL_SCENES = ["checkerboard", "edge", "fence", "moire", "small_objects", "wagon_wheel", "zone_plate"]
+ALL_SCENES = ["checkerboard", "defocus", "edge", "fence", "moire", "small_objects", "wagon_wheel", "zone_plate"]
 
 
 def test_every_scene_file_is_listed():

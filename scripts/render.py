@@ -107,6 +107,13 @@ def at_the_door(args) -> None:
     if is_points(args.method):
         args.method = points_row(args.method.partition(":")[2])
     check_options(args.method, {k: getattr(args, k) for k in ROW_DESTS})
+    if not args.scene.endswith(".blend"):
+        from addon.core.runs.request import check_domain
+
+        if check_domain(args.method, args.scene, args.domain) == "disc":  # --domain disc: a scene with a thin lens
+            from addon.blender.evaluators import require
+
+            require(args.evaluator, {"lens"}, f"scene {args.scene} (a thin lens)")
     for key, value in DEFAULTS.items():
         if getattr(args, key) is None:
             setattr(args, key, value)
@@ -239,6 +246,8 @@ def build_parser():
     p.add_argument("--frame", type=int, default=None)
     p.add_argument("--time-samples", type=int, default=None)
     p.add_argument("--param", action="append", help="method parameter key=value (repeatable)")
+    p.add_argument("--domain", default=None, choices=("square", "disc"),
+                   help="disc: the lens positions of a scene with a thin lens (defocus; implied there), one a pass")
     p.add_argument("--evaluator", default="cycles", choices=("cycles", "twin"))
     p.add_argument("--out", required=True)
     p.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.npz")

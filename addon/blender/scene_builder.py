@@ -232,7 +232,7 @@ def _build_small_objects(scene, spec: SceneSpec):
 
 
 # The built-in kinds' builders (kinds.SCENE_KINDS); a kind registered from outside brings its own.
-BUILDERS = {"checkerboard": _build_checkerboard, "fence": _build_fence,
+BUILDERS = {"checkerboard": _build_checkerboard, "defocus": _build_checkerboard, "fence": _build_fence,
             "moire": _top_down_builder(_moire_colour), "edge": _top_down_builder(_edge_colour),
             "zone_plate": _top_down_builder(_zone_plate_colour), "wagon_wheel": _build_wagon_wheel,
             "small_objects": _build_small_objects}

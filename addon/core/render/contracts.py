@@ -68,13 +68,26 @@ class ExactEvaluator(Evaluator, Protocol):
     def box_integral(self) -> np.ndarray | None: ...
 
 
+@runtime_checkable
+class LensEvaluator(Evaluator, Protocol):
+    """An evaluator of scenes whose camera has a thin lens ("lens"): each pass takes one lens position, a point of
+    the disc of radius 1/2 centred at (1/2, 1/2) (the aperture's disc scaled), shared by every pixel of the pass."""
+
+    def render_passes(self, offsets: np.ndarray, frame: int | None = None, subframe: float = 0.0,
+                      lens: np.ndarray | None = None) -> np.ndarray: ...
+
+    def render_shared(self, offset: np.ndarray, frame: int | None = None, subframe: float = 0.0,
+                      lens: np.ndarray | None = None) -> np.ndarray: ...
+
+
 # What a request may need of its evaluator, and the Protocol that provides it. Each evaluator class declares its
 # capabilities (a class attribute), so a request is refused at the door before any evaluator is made.
 CAPABILITIES = {"passes": Evaluator, "points": PointEvaluator, "ids": PointEvaluator, "native": NativeEvaluator,
-                "in_camera": InCameraEvaluator, "box_integral": ExactEvaluator}
+                "in_camera": InCameraEvaluator, "box_integral": ExactEvaluator, "lens": LensEvaluator}
 NEEDS_TEXT = {"native": "Cycles' own sampler", "ids": "the object and material ids of what each sample hit",
               "points": "arbitrary film positions", "in_camera": "positions computed in the camera",
-              "box_integral": "an exact box integral", "passes": "per-pixel positions"}
+              "box_integral": "an exact box integral", "passes": "per-pixel positions",
+              "lens": "lens positions (a scene with a thin lens)"}
 
 
 def require(kind: str, capabilities: frozenset[str], needed: set[str], what: str) -> None:

@@ -279,6 +279,42 @@ def pass_time(spec: RenderSpec, k: int) -> tuple[int, float]:
     return spec.frame, (slot + u) / spec.time_samples
 
 
+def scene_has_lens(scene: str) -> bool:
+    """Whether a scene's camera has a thin lens (its kind's lens: defocus); a .blend or an unreadable name: no."""
+    from ..scenes.kinds import SCENE_KINDS
+    from ..scenes.scene_spec import load_scene
+
+    if str(scene).endswith(".blend"):
+        return False
+    try:
+        kind = SCENE_KINDS.get(load_scene(scene).kind)
+    except ValueError:
+        return False
+    return bool(kind is not None and kind.lens)
+
+
+LENS_RECORD = ("one lens position per pass, shared by every pixel of the pass: the run's pattern (method, spp, "
+               "parameters) in the disc (Poisson disk and best candidate natively, every other method through Shirley "
+               "& Chiu's concentric map), its order permuted by the seed so lens and film strata are not paired")
+
+
+def lens_positions(spec: RenderSpec) -> np.ndarray | None:
+    """The lens position of every pass of a scene with a thin lens, (spp, 2) in the disc of radius 1/2 centred at
+    (1/2, 1/2); None for a pinhole scene. A point file's table goes through the concentric map."""
+    if not scene_has_lens(spec.scene):
+        return None
+    from ..samplers.domain import concentric
+    from ..samplers.registry import generate
+
+    rng = np.random.default_rng([spec.seed, 13])
+    if is_points(spec.method):
+        disc = concentric(spec.points())
+    else:
+        disc = generate(spec.method, spec.spp, dim=2, seed=int(rng.integers(0, 2**62)), domain="disc",
+                        **(spec.params or {}))
+    return disc[rng.permutation(len(disc))]
+
+
 def run_render(spec: RenderSpec, evaluator: Evaluator, checkpoint: Path | None = None, resume: bool = False,
                batch: int | None = None, *, identity: dict | None = None, restart_hint: str | None = None,
                continue_hint: str = "resume to continue"):
@@ -299,6 +335,12 @@ def run_render(spec: RenderSpec, evaluator: Evaluator, checkpoint: Path | None =
             timing.update({k: float(v) for k, v in saved.items() if k in timing})
         elif not resume:
             checkpoint.unlink(missing_ok=True)
+    lens = lens_positions(spec)
+    if lens is not None:
+        from .contracts import require
+
+        require(evaluator_identity(evaluator)["evaluator"], getattr(evaluator, "capabilities", frozenset()), {"lens"},
+                f"scene {spec.scene}")
     t = time.perf_counter()
     pattern = pattern_for(spec)
     timing["generation"] += time.perf_counter() - t
@@ -306,11 +348,11 @@ def run_render(spec: RenderSpec, evaluator: Evaluator, checkpoint: Path | None =
     shared = spec.mode == "shared"
     in_camera = isinstance(evaluator, InCameraEvaluator) and not shared  # Cycles computes positions itself
     return _render_loop(spec, evaluator, checkpoint, identity, interval, timing, acc, start, pattern, max_batch,
-                        shared, in_camera, continue_hint)
+                        shared, in_camera, continue_hint, lens)
 
 
 def _render_loop(spec, evaluator, checkpoint, identity, interval, timing, acc, start, pattern, max_batch, shared,
-                 in_camera, continue_hint):
+                 in_camera, continue_hint, lens=None):
     # Values of a pass must not depend on the batch it was rendered in, or a resumed run would differ
     # in the last bits: true for the twin, Cycles' pattern camera and shared mode; Cycles' texture path
     # lays a batch out as tiles of one texture, so there batches are a fixed quantum, aligned.
@@ -338,7 +380,7 @@ def _render_loop(spec, evaluator, checkpoint, identity, interval, timing, acc, s
         try:
             while k < spec.spp:
                 frame, subframe = pass_time(spec, k)
-                if shared or spec.time_samples > 1:  # passes in one batch share a time
+                if shared or spec.time_samples > 1 or lens is not None:  # passes in one batch share a time and lens
                     count = 1
                 elif not batch_invariant:  # fixed, aligned batches: every run tiles every pass alike
                     count = quantum - k % quantum
@@ -356,12 +398,13 @@ def _render_loop(spec, evaluator, checkpoint, identity, interval, timing, acc, s
                 offsets = pattern.passes(k, k + count) if needed else None
                 timing["generation"] += time.perf_counter() - t
                 t = time.perf_counter()
+                at_lens = {} if lens is None else {"lens": lens[k]}  # LensEvaluator: one lens position a pass
                 if shared:
-                    values = evaluator.render_shared(pattern.table[k], frame, subframe)[None]
+                    values = evaluator.render_shared(pattern.table[k], frame, subframe, **at_lens)[None]
                 elif in_camera:
-                    values = evaluator.render_pattern(pattern, k, k + count, frame, subframe)
+                    values = evaluator.render_pattern(pattern, k, k + count, frame, subframe, **at_lens)
                 else:
-                    values = evaluator.render_passes(offsets, frame, subframe)
+                    values = evaluator.render_passes(offsets, frame, subframe, **at_lens)
                 timing["render"] += time.perf_counter() - t
                 t = time.perf_counter()
                 for i in range(count):  # one pass at a time: the sums do not depend on the batching
@@ -387,6 +430,8 @@ def _render_loop(spec, evaluator, checkpoint, identity, interval, timing, acc, s
             raise Interrupted(kept()) from None  # the sums may be mid-pass: only the last checkpoint is kept
     image, stats = acc.image()
     stats["passes"] = spec.spp
+    if lens is not None:
+        stats["lens"] = {"domain": "disc", "positions": LENS_RECORD}
     yield RenderResult(image, stats, timing, spec.spp, identity)
 
 

@@ -176,3 +176,27 @@ def points_row(path: str) -> str:
 
     return POINTS + os.path.abspath(path)
 
+
+
+def check_domain(row: str, scene: str, domain: str | None) -> str | None:
+    """--domain at the door: the disc is a lens's, so only a scene whose camera has a thin lens (defocus) takes
+    --domain disc, and its lens positions are always in the disc (a lens scene implies it); adaptive and Whitted
+    sample through a pinhole and take no lens scene. Returns the domain the run's lens uses (None: no lens)."""
+    from ..render.render_job import scene_has_lens
+    from ..scenes.scene_spec import load_scene
+
+    if domain not in (None, "square", "disc"):
+        raise ValueError(f"domain: one of square, disc, got {domain!r}")
+    if not str(scene).endswith(".blend"):
+        load_scene(scene)  # an unknown or bad scene file is named as such, not as a scene without a lens
+    lens = scene_has_lens(scene)
+    if domain == "disc" and not lens:
+        raise ValueError(f"domain: scene {scene} has no lens (--domain disc puts a pattern's lens positions in the "
+                         "disc; only a scene with a thin lens, such as defocus, has them)")
+    if domain == "square" and lens:
+        raise ValueError(f"domain: scene {scene} has a thin lens, whose positions lie in the disc; use --domain disc "
+                         "or leave it out")
+    if lens and row_kind(row) in REFINEMENT:
+        raise ValueError(f"scene: {scene} has a thin lens, and --method {row} samples through a pinhole (no lens "
+                         "positions); use a registry method or points:FILE")
+    return "disc" if lens else None

@@ -27,6 +27,9 @@ class SceneKind:
     smooth: bool = False
     builder: Callable[..., Any] | None = None  # Blender layer: (scene, spec) -> None (None: a built-in builder)
     description: str = ""
+    # A thin lens (depth of field): the twin takes lens= one lens position in the disc of radius 1/2 centred at
+    # (1/2, 1/2), and a render draws one per pass from the row's pattern in the disc (render_job.lens_positions).
+    lens: bool = False
 
 
 SCENE_KINDS: dict[str, SceneKind] = {}
@@ -48,6 +51,8 @@ def scene_kind(name: str) -> SceneKind:
 for _kind in (
     SceneKind("checkerboard", PARAMS_SCHEMA["checkerboard"], _t.checkerboard, _t.checkerboard_ids,
               description="an infinite checkerboard in perspective"),
+    SceneKind("defocus", PARAMS_SCHEMA["defocus"], _t.defocus, lens=True,
+              description="the checkerboard through a thin lens: depth of field, lens positions from a disc pattern"),
     SceneKind("fence", PARAMS_SCHEMA["fence"], _t.fence, _t.fence_ids, description="a picket fence in perspective"),
     SceneKind("moire", PARAMS_SCHEMA["moire"], _t.moire, _t.moire_ids, description="a fine line grid (moire)"),
     SceneKind("edge", PARAMS_SCHEMA["edge"], _t.edge, _t.edge_ids, _t.edge_box_integral,

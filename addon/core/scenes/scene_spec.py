@@ -220,6 +220,9 @@ CAMERA_SCHEMA = {
 PARAMS_SCHEMA = {  # the built-in kinds' schemas (kinds.py registers each with its twin)
     "checkerboard": {"square": _f(1e-6, 1e6, required=False), "extent": _f(1e-3, 1e7, required=False),
                      "color_a": _rgb(), "color_b": _rgb(), "background": _rgb(required=False)},
+    "defocus": {"square": _f(1e-6, 1e6, required=False), "extent": _f(1e-3, 1e7, required=False),
+                "color_a": _rgb(), "color_b": _rgb(), "background": _rgb(required=False),
+                "aperture": _f(0.0, 1e3), "focus_distance": _f(1e-6, 1e7)},
     "fence": {"period": _f(1e-6, 1e6), "plank": _f(0.0, 1.0), "height": _f(1e-6, 1e6), "length": _f(1e-6, 1e7),
               "plank_color": _rgb(), "background": _rgb(required=False)},
     "moire": {"period": _f(1e-6, 1e6), "width": _f(0.0, 1e6), "angle_deg": _f(-3600, 3600), "line_color": _rgb(),

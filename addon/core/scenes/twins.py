@@ -89,14 +89,46 @@ def _palette(index: np.ndarray, *colours) -> np.ndarray:
 
 # -- checkerboard -----------------------------------------------------------------------
 def checkerboard(spec, x, y, t):
-    p = spec.params
-    wx, wy = world_xy(spec, x, y)
+    return _checker_colour(spec.params, *world_xy(spec, x, y))
+
+
+def _checker_colour(p, wx, wy):
     extent = p.get("extent", 4000.0)
     square = p.get("square", 0.5)
     with np.errstate(invalid="ignore"):
         index = (np.floor(wx / square) + np.floor(wy / square)).astype(np.int64) & 1  # NaN: masked below
         index[~((np.abs(wx) <= extent) & (np.abs(wy) <= extent))] = 2
     return _palette(index, p["color_a"], p["color_b"], p["background"])
+
+
+# -- defocus: the checkerboard through a thin lens ------------------------------------------------------------------
+def thin_lens_rays(spec, x, y, lens):
+    """Rays of a thin lens (depth of field): the pinhole ray of each film position fixes its point on the focus
+    plane, at focus_distance along the view axis; the ray starts at the lens point instead and passes through that
+    focus point. lens: one position (2,) in the disc of radius 1/2 centred at (1/2, 1/2) (a pattern's --domain disc),
+    scaled to the aperture's radius along the camera's right and up axes; None or the centre: the pinhole."""
+    origin, direction = camera_rays(spec, x, y)
+    if lens is None:
+        return origin, direction
+    p = spec.params
+    rot = euler_xyz_matrix(spec.camera.rotation_deg)
+    lu = 2.0 * (float(lens[0]) - 0.5) * p["aperture"]
+    lv = 2.0 * (float(lens[1]) - 0.5) * p["aperture"]
+    fd = p["focus_distance"]  # each direction's component along the view axis is 1 (camera_rays: (u, v, -1))
+    start = tuple(o + lu * rot[i, 0] + lv * rot[i, 1] for i, o in enumerate(origin))
+    return start, tuple(o + fd * d - s for o, d, s in zip(origin, direction, start))
+
+
+def defocus(spec, x, y, t, lens=None):
+    """The checkerboard ground z = 0 through a thin lens: each (film position, lens position) ray hits the plane at
+    a computable point, coloured as the checkerboard colours it."""
+    origin, direction = thin_lens_rays(spec, x, y, lens)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dist = -origin[2] / direction[2]
+        ok = dist > 0
+        wx = np.where(ok, origin[0] + dist * direction[0], np.nan)
+        wy = np.where(ok, origin[1] + dist * direction[1], np.nan)
+    return _checker_colour(spec.params, wx, wy)
 
 
 # -- fence --------------------------------------------------------------------------------
@@ -352,7 +384,7 @@ class TwinEvaluator:
     """The evaluator interface on a numpy image function: no Blender needed."""
 
     kind = "twin"
-    capabilities = frozenset({"passes", "points", "ids", "box_integral"})  # render.contracts.CAPABILITIES
+    capabilities = frozenset({"passes", "points", "ids", "box_integral", "lens"})  # render.contracts.CAPABILITIES
 
     def __init__(self, spec: SceneSpec):
         from .kinds import SCENE_KINDS
@@ -370,20 +402,23 @@ class TwinEvaluator:
     def __exit__(self, *exc):
         return False
 
-    def values(self, x, y, t=0.0):
+    def values(self, x, y, t=0.0, lens=None):
+        """Colours at film positions; lens: a scene with a thin lens takes one lens position (its kind's lens)."""
+        if self.kind_of.lens:
+            return self.kind_of.twin(self.spec, np.asarray(x, float), np.asarray(y, float), t, lens=lens)
         return self.kind_of.twin(self.spec, np.asarray(x, float), np.asarray(y, float), t)
 
     def passes_per_batch(self) -> int:
         return max(1, (1 << 22) // (self.width * self.height))
 
-    def render_passes(self, offsets, frame=None, subframe=0.0):
+    def render_passes(self, offsets, frame=None, subframe=0.0, lens=None):
         rows, cols = np.indices((self.height, self.width))
         t = (self.spec.frame if frame is None else frame) + subframe
-        return self.values(cols + offsets[..., 0], rows + offsets[..., 1], t)
+        return self.values(cols + offsets[..., 0], rows + offsets[..., 1], t, lens)
 
-    def render_shared(self, offset, frame=None, subframe=0.0):
+    def render_shared(self, offset, frame=None, subframe=0.0, lens=None):
         off = np.broadcast_to(np.asarray(offset, float), (1, self.height, self.width, 2))
-        return self.render_passes(off, frame, subframe)[0]
+        return self.render_passes(off, frame, subframe, lens)[0]
 
     def render_points(self, pixel_xy, offsets, frame=None, subframe=0.0, with_ids: bool = False):
         """Values at film positions pixel + offset; with_ids also (N, 3) object, material and texture-cell ids of
