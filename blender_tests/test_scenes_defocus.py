@@ -1,8 +1,8 @@
 """Scenes: defocus, the checkerboard through a thin lens. The twin's colour of a (film position, lens position)
 against a brute-force ray/plane reference written from the thin-lens definition; renders draw one lens position per pass
 from the row's pattern in the disc, and each pixel is the mean of its samples' brute-force colours; the reference
-converges; the door refuses --domain disc for a scene without a lens, square for a lens scene, adaptive on it, and
-(until the Cycles cameras take lens positions) --evaluator cycles."""
+converges; the door refuses --domain disc for a scene without a lens, square for a lens scene and adaptive on it;
+Cycles' film camera with a lens position agrees with the twin, sample by sample and in a tiny render."""
 
 from __future__ import annotations
 
@@ -157,8 +157,72 @@ def test_render_domain_disc_on_the_twin(tmp_path):
 
 
 @pytest.mark.blender
-def test_cycles_refuses_a_lens_scene_at_the_door(tmp_path):
-    done = _lab("--scene", "defocus", "--evaluator", "cycles", "--out", str(tmp_path / "out"))
-    assert done.returncode == 2 and done.stderr.count("\n") == 1
-    assert "needs lens positions" in done.stderr and "--evaluator cycles does not have" in done.stderr
-    assert not (tmp_path / "out").exists()
+def test_cycles_thin_lens_matches_the_twin_at_random_positions(fresh_blender):
+    """The OSL film camera with a lens position against the twin: 4 lens positions x 2500 random film positions;
+    fewer than 1 % differ, each within 5e-3 px of a checker edge: near the horizon a lens ray meets the ground at
+    grazing incidence hundreds of units away (one such sample hit at (746, 2529)), where Cycles' float32 ray from the
+    lens point moves the hit across a square (the pinhole's test holds 1e-4 px: there both sides share the film
+    ray)."""
+    from addon.blender.evaluator import CyclesEvaluator
+    from addon.blender.scene_builder import scratch_scene
+    from addon.core.scenes.twins import TwinEvaluator
+
+    spec = _spec()
+    rng = np.random.default_rng(2)
+    twin = TwinEvaluator(spec)
+    with scratch_scene(spec) as scene, CyclesEvaluator(scene) as ev:
+        for lens in [(0.5, 0.5), (0.5, 1.0), (0.1, 0.3), (0.86, 0.75)]:
+            lens = np.array(lens)
+            pix = np.stack([rng.integers(0, spec.width, 2500), rng.integers(0, spec.height, 2500)], axis=1)
+            off = rng.random((2500, 2))
+            cyc = ev.render_points(pix, off, lens=lens)[:, :3]
+            want = twin.values(pix[:, 0] + off[:, 0], pix[:, 1] + off[:, 1], 1.0, lens)
+            bad = np.flatnonzero(np.abs(cyc - want).max(axis=1) > 1e-6)
+            assert len(bad) < 25, (lens, len(bad))
+            for i in bad:
+                near = [twin.values(pix[i:i + 1, 0] + off[i:i + 1, 0] + dx, pix[i:i + 1, 1] + off[i:i + 1, 1] + dy,
+                                    1.0, lens)[0] for dx, dy in ((5e-3, 0), (-5e-3, 0), (0, 5e-3), (0, -5e-3))]
+                assert any(np.abs(v - cyc[i]).max() <= 1e-6 for v in near), (lens, pix[i], off[i], cyc[i], want[i])
+
+
+@pytest.mark.blender
+@pytest.mark.slow
+def test_a_tiny_cycles_defocus_render_agrees_with_the_twin(tmp_path):
+    """./scripts/lab render --scene defocus --domain disc at 24x16, 16 spp, through Cycles and the twin: the same
+    lens positions a pass, the images equal but where a sample falls on a checker edge (one sample of 16)."""
+    from addon.core.render.exr_io import read_exr
+
+    images = {}
+    for evaluator in ("twin", "cycles"):
+        done = _lab("--scene", "defocus", "--domain", "disc", "--method", "jitter", "--spp", "16", "--resolution",
+                    "24x16", "--seed", "2", "--evaluator", evaluator, "--out", str(tmp_path / evaluator), "--quiet")
+        assert done.returncode == 0, done.stderr
+        images[evaluator] = read_exr(tmp_path / evaluator / "image.exr")[0][..., :3]
+    d = np.abs(images["cycles"] - images["twin"]).max(axis=2)
+    assert (d > 1e-4).mean() < 0.03 and d.max() <= 0.86 / 16 + 1e-4, ((d > 1e-4).mean(), d.max())
+
+
+@pytest.mark.blender
+@pytest.mark.slow
+def test_cycles_own_depth_of_field_agrees_with_the_twin_reference(fresh_blender):
+    """The builder gives the scene camera the same thin lens (f-stop = focal length / (2 aperture), round, focused at
+    focus_distance), so Cycles' own BOX render, the Cycles reference, estimates the twin's reference, not the pinhole
+    checkerboard's."""
+    from addon.blender.evaluator import CyclesEvaluator
+    from addon.blender.scene_builder import scratch_scene
+    from addon.core.render.reference import reference_for
+    from addon.core.scenes.twins import TwinEvaluator, checkerboard
+
+    spec = _spec()
+    spec.resolution = (48, 32)
+    ref, _ = reference_for(spec, TwinEvaluator(spec))
+    with scratch_scene(spec) as scene, CyclesEvaluator(scene) as ev:
+        native = ev.render_native(1024, "BOX", 1.0, seed=3)[..., :3]
+        with pytest.raises(ValueError, match="cycles_identity renders through a pinhole"):
+            ev.render_native(4, camera="identity")
+    rows, cols = np.indices((32, 48))
+    rng = np.random.default_rng(0)
+    pinhole = np.mean([checkerboard(spec, cols + rng.random(cols.shape), rows + rng.random(rows.shape), 1.0)
+                       for _ in range(256)], axis=0)
+    rmse = float(np.sqrt(np.mean((native - ref) ** 2)))
+    assert rmse < 0.012 and rmse < 0.3 * float(np.sqrt(np.mean((pinhole - ref) ** 2))), rmse

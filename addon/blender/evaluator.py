@@ -119,7 +119,7 @@ class CyclesEvaluator:
     """Use as a context manager around renders of one scene; the scene is restored afterwards."""
 
     kind = "cycles"
-    capabilities = frozenset({"passes", "points", "ids", "native", "in_camera"})  # render.contracts.CAPABILITIES
+    capabilities = frozenset({"passes", "points", "ids", "native", "in_camera", "lens"})  # contracts.CAPABILITIES
 
     def __init__(self, scene=None, *, threads: int = 0):
         self.scene = scene or bpy.context.scene
@@ -138,6 +138,8 @@ class CyclesEvaluator:
         self._sources = {}
         self._pattern_source = (None, "")
         self._native_spp: int | None = None  # the sample count of the last native render (persistent data)
+        # A thin lens (aperture radius, focus distance), as the scene builder stores a lens scene's (defocus)
+        self.thin_lens = tuple(float(v) for v in self.scene.get("sampling_lab_lens", ()))
 
     # -- set-up --------------------------------------------------------------------------
     def __enter__(self):
@@ -288,8 +290,17 @@ class CyclesEvaluator:
             self.scene.camera = self._source_camera
 
     # -- public API ----------------------------------------------------------------------
+    def _lens(self, lens) -> dict:
+        """The cameras' lens parameters for one pass's lens position (None: the pinhole)."""
+        from .pattern_camera import lens_parameters
+
+        if lens is not None and len(self.thin_lens) != 2:
+            raise ValueError("scene: lens positions were given, but this scene's camera has no thin lens "
+                             "(sampling_lab_lens)")
+        return lens_parameters(lens, *self.thin_lens)
+
     def render_points(self, pixel_xy: np.ndarray, offsets: np.ndarray, frame=None, subframe=0.0,
-                      layout: tuple[int, int] | None = None, with_ids: bool = False):
+                      layout: tuple[int, int] | None = None, with_ids: bool = False, lens=None):
         """Values at film positions pixel + offset: pixel_xy (N, 2) ints (col, row), offsets (N, 2).
 
         with_ids also returns (N, 3): object and material pass indices of what each sample hit, and
@@ -319,7 +330,8 @@ class CyclesEvaluator:
         write_positions_exr(tex_path, image)
         self.timing["write_positions"] += time.perf_counter() - t
         self._custom_camera("positions", _film_camera_source(), {"positions": str(tex_path), "flip_v": int(flip),
-                                                                 "texture_width": w, "texture_height": h})
+                                                                 "texture_width": w, "texture_height": h,
+                                                                 **self._lens(lens)})
         r = self.scene.render
         saved = (r.resolution_x, r.resolution_y)
         r.resolution_x, r.resolution_y = w, h
@@ -354,7 +366,7 @@ class CyclesEvaluator:
         tiles = values.reshape(tiles_y, h, tiles_x, w, -1).transpose(0, 2, 1, 3, 4).reshape(tiles_y * tiles_x, h, w, -1)
         return tiles[:b]
 
-    def render_pattern(self, pattern, start: int, stop: int, frame=None, subframe=0.0) -> np.ndarray:
+    def render_pattern(self, pattern, start: int, stop: int, frame=None, subframe=0.0, lens=None) -> np.ndarray:
         """Passes start..stop-1 of a PixelPattern (shared/shift/rotate_shift) in one render whose
         camera computes every position itself: values (stop - start, H, W, 3)."""
         from ..core.samplers.decorrelation import seed_key
@@ -363,7 +375,7 @@ class CyclesEvaluator:
         in_shader = pattern.hashed or (pattern.table is not None and len(pattern.table) <= MAX_TABLE
                                        and pattern.mode in ("shared", "shift", "rotate_shift"))
         if not in_shader:
-            return self.render_passes(pattern.passes(start, stop), frame, subframe)
+            return self.render_passes(pattern.passes(start, stop), frame, subframe, lens)
         b = stop - start
         tiles_x, tiles_y = self.tile_grid(b)
         if self._pattern_source[0] is not pattern:  # generate the source once per run
@@ -372,12 +384,13 @@ class CyclesEvaluator:
         key_int = seed_key(pattern.seed)
         params = {"render_width": tiles_x * self.width, "render_height": tiles_y * self.height,
                   "base_width": self.width, "base_height": self.height, "tiles_x": tiles_x, "first_pass": start,
-                  "pass_count": b, "seed_key": key_int - (1 << 32) if key_int >= 1 << 31 else key_int}
+                  "pass_count": b, "seed_key": key_int - (1 << 32) if key_int >= 1 << 31 else key_int,
+                  **self._lens(lens)}
         self._custom_camera("pattern", source, params)
         pixels = self._render_at(tiles_x * self.width, tiles_y * self.height, frame, subframe)
         return self._untile(pixels, b, tiles_x, tiles_y)
 
-    def render_passes(self, offsets: np.ndarray, frame=None, subframe=0.0) -> np.ndarray:
+    def render_passes(self, offsets: np.ndarray, frame=None, subframe=0.0, lens=None) -> np.ndarray:
         """offsets (B, H, W, 2) per-pixel positions (x right, y down) -> values (B, H, W, 3)."""
         b, h, w = offsets.shape[:3]
         tiles_x, tiles_y = self.tile_grid(b)
@@ -388,14 +401,15 @@ class CyclesEvaluator:
         cols, rows = np.meshgrid(np.arange(w), np.arange(h))
         grid_xy = np.broadcast_to(np.stack([cols, rows], axis=-1)[None, :, None], (tiles_y, h, tiles_x, w, 2))
         values = self.render_points(grid_xy.reshape(-1, 2), grid_off.reshape(-1, 2), frame, subframe,
-                                    layout=(tiles_x * w, tiles_y * h))
+                                    layout=(tiles_x * w, tiles_y * h), lens=lens)
         return self._untile(values.reshape(tiles_y * h, tiles_x * w, -1), b, tiles_x, tiles_y)
 
-    def render_shared(self, offset, frame=None, subframe=0.0) -> np.ndarray:
-        """One pass with the same offset (x right, y down) in every pixel, via the camera shift."""
-        if self.tiny:
+    def render_shared(self, offset, frame=None, subframe=0.0, lens=None) -> np.ndarray:
+        """One pass with the same offset (x right, y down) in every pixel, via the camera shift (with a lens
+        position: through the film camera, which takes the lens)."""
+        if self.tiny or lens is not None:
             off = np.broadcast_to(np.asarray(offset, dtype=np.float64), (1, self.height, self.width, 2))
-            return self.render_passes(np.ascontiguousarray(off), frame, subframe)[0]
+            return self.render_passes(np.ascontiguousarray(off), frame, subframe, lens)[0]
         self._use_scene_camera()
         cam = self.scene.camera.data
         r = self.scene.render
@@ -444,6 +458,10 @@ class CyclesEvaluator:
                              f"got {self.width}x{self.height}")
         if camera == "identity":
             from .pattern_camera import pinhole_camera_source
+
+            if self.thin_lens:
+                raise ValueError("methods: cycles_identity renders through a pinhole OSL camera, and this scene's "
+                                 "camera has a thin lens; use cycles_native or a registry method")
 
             w, h = size or (self.width, self.height)
             self._custom_camera("identity", pinhole_camera_source(), {"base_width": w, "base_height": h})

@@ -22,6 +22,21 @@ FRAME_PARAMETERS = """    int orthographic = 0,
     output color throughput = color(1, 1, 1)"""
 
 
+# A thin lens (scenes whose kind has lens=True): the ray starts at (lens_x, lens_y, 0) in camera space (the aperture's
+# radius times the pass's lens position in the unit disc) and passes through the film ray's point at focus_distance
+# along the view axis; focus_distance 0 is the pinhole. One lens position a render (a pass), set per call.
+LENS_PARAMETERS = """    float lens_x = 0, float lens_y = 0, float focus_distance = 0,"""
+
+
+def lens_parameters(lens, aperture: float = 0.0, focus_distance: float = 0.0) -> dict:
+    """The shader parameters of one lens position (2,) in the disc of radius 1/2 centred at (1/2, 1/2); None: the
+    pinhole (focus_distance 0)."""
+    if lens is None:
+        return {"lens_x": 0.0, "lens_y": 0.0, "focus_distance": 0.0}
+    return {"lens_x": float(2.0 * (lens[0] - 0.5) * aperture), "lens_y": float(2.0 * (lens[1] - 0.5) * aperture),
+            "focus_distance": float(focus_distance)}
+
+
 def pinhole_camera_source() -> str:
     """An OSL camera that does just the pinhole (no table, hash or tiles): the film point is the frame at
     the raster position, so a render of any size samples the scene camera's frame at its pixel centres.
@@ -76,6 +91,7 @@ shader pattern_camera(
     int render_width = 1, int render_height = 1,
     int base_width = 1, int base_height = 1, int tiles_x = 1, int first_pass = 0, int pass_count = 1,
     int seed_key = 0,
+{LENS_PARAMETERS}
 {FRAME_PARAMETERS})
 {{
     float table_x[{k}] = {{{_floats(table[:, 0])}}};
@@ -126,6 +142,9 @@ shader pattern_camera(
     if (orthographic) {{
         position = point(film[0], film[1], 0.0);
         direction = vector(0, 0, 1);
+    }} else if (focus_distance > 0) {{
+        position = point(lens_x, lens_y, 0.0);
+        direction = normalize(film * (focus_distance / film[2]) - vector(lens_x, lens_y, 0.0));
     }} else {{
         position = point(0, 0, 0);
         direction = normalize(film);

@@ -190,6 +190,24 @@ def _build_checkerboard(scene, spec: SceneSpec):
     _ground(scene, "Checkerboard", float(spec.params.get("extent", 4000.0)), _checker_colour(spec.params))
 
 
+def _build_defocus(scene, spec: SceneSpec):
+    """The checkerboard; its thin lens (aperture radius, focus distance) is the OSL film cameras' (the evaluator reads
+    it from the scene's sampling_lab_lens), one lens position a pass."""
+    _build_checkerboard(scene, spec)
+    aperture, focus = float(spec.params["aperture"]), float(spec.params["focus_distance"])
+    scene["sampling_lab_lens"] = [aperture, focus]
+    # The scene camera gets the same thin lens, for Cycles' own renders (native rows, the BOX reference): Cycles' lens
+    # radius is (focal length in m) / (2 f-stop), focused on the plane at focus_distance along the view axis, a round
+    # aperture (no blades), as the film cameras' lens.
+    dof = scene.camera.data.dof
+    dof.use_dof = aperture > 0
+    if aperture > 0:
+        dof.focus_distance = focus
+        dof.aperture_fstop = scene.camera.data.lens * 1e-3 / (2.0 * aperture)
+        dof.aperture_blades = 0
+        dof.aperture_ratio = 1.0
+
+
 def _build_fence(scene, spec: SceneSpec):
     p = spec.params
     mesh = _grid_mesh("SamplingLab Fence", _graded(-p["length"] / 20, p["length"]), _graded(0.0, p["height"]),
@@ -232,7 +250,7 @@ def _build_small_objects(scene, spec: SceneSpec):
 
 
 # The built-in kinds' builders (kinds.SCENE_KINDS); a kind registered from outside brings its own.
-BUILDERS = {"checkerboard": _build_checkerboard, "defocus": _build_checkerboard, "fence": _build_fence,
+BUILDERS = {"checkerboard": _build_checkerboard, "defocus": _build_defocus, "fence": _build_fence,
             "moire": _top_down_builder(_moire_colour), "edge": _top_down_builder(_edge_colour),
             "zone_plate": _top_down_builder(_zone_plate_colour), "wagon_wheel": _build_wagon_wheel,
             "small_objects": _build_small_objects}
@@ -291,6 +309,8 @@ def build_scene(name_or_spec, scene=None):
         aov.name, aov.type = SIGNATURE_AOV, "VALUE"
     _world(scene, spec.params.get("background", (0.0, 0.0, 0.0)))
     _camera(scene, spec)
+    if "sampling_lab_lens" in scene:  # a lens scene's builder sets it again
+        del scene["sampling_lab_lens"]
     builder(scene, spec)
     scene.frame_set(spec.frame)
     scene["sampling_lab_scene"] = spec.name
