@@ -158,3 +158,8 @@ def test_integrate_domain_disc_refuses_a_point_file_outside_the_disc(tmp_path):
     bad = _integrate("--domain", "disc", "--methods", f"points:{tmp_path / 'square.npy'}")
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1
     assert "1 of 3 points outside the disc" in bad.stderr
+
+
+def test_integrate_refuses_an_empty_methods_list_instead_of_running_the_default():
+    bad = _integrate("--methods", "", "--domain", "disc")
+    assert bad.returncode == 2 and "--methods" in bad.stderr and bad.stderr.count("\n") == 1

@@ -94,8 +94,8 @@ def main(args) -> int:
 
     domain = args.domain
     default = args.methods is None
-    texts = _cli.parse_list(args.methods or ",".join(DISC_DEFAULT_ROWS if domain == "disc" else DEFAULT_ROWS),
-                            "--methods")
+    listed = ",".join(DISC_DEFAULT_ROWS if domain == "disc" else DEFAULT_ROWS) if default else args.methods
+    texts = _cli.parse_list(listed, "--methods")  # an empty --methods is refused, not the default
     rows = [parse_row(r) for r in texts]
     lo = _cli.check_int(args.min_log2, "--min-log2", 0, 20)
     hi = _cli.check_int(args.max_log2, "--max-log2", lo + 1, 20)
