@@ -72,6 +72,9 @@ def build_parser():
     p.add_argument("--frame", type=int, default=None)
     p.add_argument("--time-samples", type=int, default=None)
     p.add_argument("--param", action="append", help="method parameter key=value (repeatable)")
+    p.add_argument("--domain", default=None, choices=("square", "disc"),
+                   help="where the lens positions lie: disc (a scene with a thin lens, e.g. defocus); default: the "
+                        "scene's own")
     p.add_argument("--evaluator", default="cycles", choices=("cycles", "twin"))
     p.add_argument("--out", required=True)
     p.add_argument("--resume", action="store_true", help="continue from DIR/checkpoint.npz")

@@ -23,7 +23,7 @@ from .request import route as row_route
 KINDS = ("method", "points", NATIVE, IDENTITY, "adaptive", "whitted")
 # Every option a request takes (the CLI's dest names; "param" is the method parameters, key=value).
 OPTIONS = ("spp", "mode", "filter", "radius", "seed", "time_samples", "param", "base", "criterion", "budget",
-           "initial", "max_spp", "depth", "threshold", "frame", "resolution")
+           "initial", "max_spp", "depth", "threshold", "frame", "resolution", "domain")
 DEFAULTS = {"spp": 16, "filter": "box", "seed": 0, "time_samples": 1, "base": "sobol", "criterion": "contrast",
             "budget": 0, "initial": 2, "max_spp": 64, "depth": 2}
 REFINEMENT_OPTIONS = ("base", "criterion", "budget", "initial", "max_spp", "depth", "threshold")
@@ -96,6 +96,7 @@ class RunRequest:
         if row.startswith("points:"):
             row = points_row(row.partition(":")[2])
         given = {k: options.get(k) for k in OPTIONS}
+        cls._check_domain(row, scene, evaluator, given.pop("domain"))
         if row.partition(":")[0] in CYCLES_ROWS:
             return cls._cycles_row(row, scene, evaluator, given)
         if row in REFINEMENT:
@@ -107,6 +108,22 @@ class RunRequest:
         except ValueError as exc:
             raise _with_row(exc, row) from None
         return cls._pattern_row(row, base, at_mode, scene, evaluator, given)
+
+    @staticmethod
+    def _check_domain(row, scene, evaluator, domain) -> None:
+        """--domain: the disc is a thin lens's (request.check_domain); a lens scene needs an evaluator with lenses."""
+        if str(scene).endswith(".blend"):
+            if domain is not None:
+                raise ValueError("domain: a .blend scene's camera decides its own lens; leave --domain out")
+            return
+        from .request import check_domain
+
+        if check_domain(row, scene, domain) == "disc":
+            caps = _capabilities(evaluator)
+            if caps is not None:
+                from ..render.contracts import require
+
+                require(evaluator, caps, {"lens"}, f"scene {scene} (a thin lens)")
 
     @classmethod
     def _cycles_row(cls, row, scene, evaluator, given):
