@@ -29,7 +29,7 @@ FRAME_PARAMETERS = """    int orthographic = 0,
 LENS_PARAMETERS = """    float lens_x = 0, float lens_y = 0, float focus_distance = 0,"""
 
 
-# The ray of a generated film camera from its film point (camera space): orthographic, through a thin lens, or the pinhole.
+# A generated film camera's ray from its film point (camera space): orthographic, through a thin lens, or pinhole.
 RAY_FROM_FILM = """    if (orthographic) {
         position = point(film[0], film[1], 0.0);
         direction = vector(0, 0, 1);
