@@ -80,7 +80,8 @@ def test_the_cli_and_the_operator_build_the_same_request(o):
 
 
 def _not_used(kind: str) -> list[str]:
-    allowed = CYCLES_OPTIONS if kind == "cycles" else (*ROW_OPTIONS[kind], "frame", "resolution")
+    # --domain is every row's: it is checked against the scene (a thin lens or not), test_scenes_defocus.py
+    allowed = (*CYCLES_OPTIONS, "domain") if kind == "cycles" else (*ROW_OPTIONS[kind], "frame", "resolution", "domain")
     return [o for o in OPTIONS if o not in allowed]
 
 

@@ -112,6 +112,8 @@ class RunRequest:
     @staticmethod
     def _check_domain(row, scene, evaluator, domain) -> None:
         """--domain: the disc is a thin lens's (request.check_domain); a lens scene needs an evaluator with lenses."""
+        if not scene and domain is None:  # a plan checked before its scenes (compare): each is checked when named
+            return
         if str(scene).endswith(".blend"):
             if domain is not None:
                 raise ValueError("domain: a .blend scene's camera decides its own lens; leave --domain out")
