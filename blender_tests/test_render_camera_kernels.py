@@ -87,6 +87,8 @@ def test_the_one_camera_rule():
     assert camera_route("sobol_owen", "zsobol", 64) is None
     assert route("sobol_owen", "independent", 64, "cycles") == "pattern camera"
     assert route("jitter", "independent", 64, "cycles") == "positions texture"
+    assert route("jitter", "shared", 64, "cycles") == "camera shift"
+    assert route("jitter", "shared", 64, "cycles", lens=True) == "positions texture"  # a lens: the film camera
     assert [m.name for m in METHODS.values() if m.camera_kernel] == ["sobol_owen"]
 
 

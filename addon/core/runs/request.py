@@ -94,8 +94,10 @@ def draws_differ(method_name: str, mode: str, params: dict | None = None) -> boo
     return not (mode == "shared" and m.deterministic and not (params or {}).get("scramble"))
 
 
-def route(method_name: str, mode: str, spp: int, evaluator: str, params: dict | None = None) -> str:
-    """The route a row's positions take to the evaluator (the evaluator's kind: "twin" or "cycles")."""
+def route(method_name: str, mode: str, spp: int, evaluator: str, params: dict | None = None, *,
+          lens: bool = False) -> str:
+    """The route a row's positions take to the evaluator (the evaluator's kind: "twin" or "cycles"); lens: the
+    scene's camera has a thin lens (shared passes then go through the film camera, which takes the lens)."""
     from ..samplers.decorrelation import camera_route  # the pattern camera's one rule: one place decides
 
     if method_name == NATIVE:
@@ -105,7 +107,7 @@ def route(method_name: str, mode: str, spp: int, evaluator: str, params: dict | 
     if evaluator != "cycles":
         return "twin"
     if mode == "shared":
-        return "camera shift"
+        return "positions texture" if lens else "camera shift"
     return "pattern camera" if camera_route(method_name, mode, spp, 2, params) else "positions texture"
 
 

@@ -112,8 +112,10 @@ class RunRequest:
     @staticmethod
     def _check_domain(row, scene, evaluator, domain) -> None:
         """--domain: the disc is a thin lens's (request.check_domain); a lens scene needs an evaluator with lenses."""
-        if not scene and domain is None:  # a plan checked before its scenes (compare): each is checked when named
-            return
+        from ..render.render_job import scene_has_lens
+
+        if domain is None and not scene_has_lens(scene):  # nothing to check: no lens, none asked (a compare plan
+            return  # before its scenes, a UI scene's own name, a .blend)
         if str(scene).endswith(".blend"):
             if domain is not None:
                 raise ValueError("domain: a .blend scene's camera decides its own lens; leave --domain out")
@@ -224,7 +226,10 @@ class RunRequest:
         positions, through a positions texture in Cycles)."""
         if self.kind in REFINEMENT:
             return "twin" if self.evaluator != "cycles" else "positions texture"
-        return row_route(self.method, self.mode or "shift", self.spp or 1, self.evaluator, dict(self.params) or None)
+        from ..render.render_job import scene_has_lens
+
+        return row_route(self.method, self.mode or "shift", self.spp or 1, self.evaluator, dict(self.params) or None,
+                         lens=scene_has_lens(self.scene))
 
     @property
     def options(self) -> dict[str, Any]:
