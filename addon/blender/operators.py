@@ -233,7 +233,10 @@ class SAMPLING_OT_render(JobOperator, bpy.types.Operator):
         s = settings(context)
         scene = context.scene
         params = {k: v for k, v in method_params(s).items() if v is not None}
-        req = ui_request(s, scene.name, resolution=effective_resolution(scene), frame=scene.frame_current,
+        name = scene.name
+        if "sampling_lab_lens" in scene and scene.get("sampling_lab_scene"):  # a lens scene (defocus): its passes
+            name = scene["sampling_lab_scene"]  # take lens positions as its kind says (render_job.lens_positions)
+        req = ui_request(s, name, resolution=effective_resolution(scene), frame=scene.frame_current,
                          time_samples=time_samples(scene), params=params, filter_name=filter_name(s))
         spec = req.render_spec().validate()  # the run request: the CLI's door, mode rule and identity
         evaluator = open_evaluator("cycles", None, scene)[0]  # raises ValueError without a camera
