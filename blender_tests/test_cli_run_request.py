@@ -34,6 +34,7 @@ def test_an_option_the_row_does_not_use_is_refused_naming_it_and_the_row(tmp_pat
     assert not out.exists()  # refused at the door: nothing written
 
 
+@pytest.mark.slow  # seconds of subprocesses or quadrature: CI runs it, the fast tier does not
 def test_adaptive_uses_and_records_its_filter_and_runs_object_id_on_the_twin(tmp_path):
     done = lab("render", "--scene", "edge", "--method", "adaptive", "--filter", "mitchell", "--criterion",
                "contrast,object_id:2", *TWIN, "--out", tmp_path / "a")
@@ -59,6 +60,7 @@ def test_the_twin_knows_the_edge_scenes_objects():
     assert np.allclose(light, spec.params["light"])
 
 
+@pytest.mark.slow  # seconds of subprocesses or quadrature: CI runs it, the fast tier does not
 def test_one_mode_rule_for_render_compare_and_study(tmp_path):
     """sobol_owen's registry default_mode is independent: render renders it so, as compare and the study do; an
     explicit --mode is the mode rendered and recorded."""
@@ -124,6 +126,7 @@ def test_a_bad_point_file_is_one_line_naming_its_first_bad_line_and_writes_nothi
     assert done.returncode == 2
 
 
+@pytest.mark.slow  # seconds of subprocesses or quadrature: CI runs it, the fast tier does not
 def test_a_finished_run_folder_is_never_another_runs_and_a_refused_compare_writes_nothing(tmp_path):
     out = tmp_path / "run"
     assert lab("render", "--scene", "edge", "--method", "jitter", *TWIN, "--out", out, "--quiet").returncode == 0

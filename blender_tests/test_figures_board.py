@@ -112,6 +112,7 @@ def _grid_items(rows: int, methods: int, w: int, h: int):
 TITLE = "edge  48x32: error = mean |image - reference| (twin, jitter 4096 spp), linear; one draw, seed 0"
 
 
+@pytest.mark.slow  # several seconds: CI runs it, the fast tier does not
 @settings(max_examples=30, deadline=None)
 @given(rows=st.integers(1, 5), methods=st.integers(1, 6), w=st.sampled_from([24, 48, 96]),
        h=st.sampled_from([16, 32, 64]))

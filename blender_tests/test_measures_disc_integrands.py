@@ -35,6 +35,7 @@ def _value_at(family: str, q: dict):
     return lambda x, y: float(DISC_FAMILIES[family].value(np.array([[x, y]]), q)[0, 0])
 
 
+@pytest.mark.slow  # seconds of subprocesses or quadrature: CI runs it, the fast tier does not
 @settings(max_examples=15, deadline=None)
 @given(st.floats(0.0, 2 * math.pi), st.floats(2.0, 24.0), st.floats(0.0, 2 * math.pi))
 def test_wave_integral_against_scipy_dblquad(angle, k, phi):
@@ -92,6 +93,7 @@ def test_inner_discs_fit_and_their_area_against_scipy():
         assert exact[k] == pytest.approx(area, rel=1e-9)
 
 
+@pytest.mark.slow  # seconds of subprocesses or quadrature: CI runs it, the fast tier does not
 def test_every_disc_family_against_a_fine_grid_of_the_disc():
     """The estimate (area times the mean) of every family on the disc's cells of a fine grid is its exact integral."""
     from addon.core.measures.integrands import DISC_FAMILIES, instances

@@ -26,6 +26,7 @@ def exr_pixels(path: Path) -> np.ndarray:
 
 # --- 14.1 a run knows its inputs -------------------------------------------------------------
 
+@pytest.mark.slow  # several seconds: CI runs it, the fast tier does not
 def test_resume_after_scene_edit_refuses(tmp_path):
     """The issue's reproduction (twin for speed): kill -9 after the first checkpoint, edit color_a, --resume."""
     scene = scene_copy(tmp_path)

@@ -79,6 +79,7 @@ def test_lloyd_iterations_are_lloyd_steps_from_uniform_points():
         generate("lloyd", 40, dim=3)
 
 
+@pytest.mark.slow  # several seconds: CI runs it, the fast tier does not
 @settings(AUDIT, max_examples=4)
 @given(n=st.sampled_from([64, 100, 144]), seed=seeds)
 def test_fpo_reaches_rho_0_9(n, seed):
@@ -319,6 +320,7 @@ def test_domain_disc_for_every_method_and_its_refusals():
         generate("best_candidate", 8, dim=3, domain="disc")
 
 
+@pytest.mark.slow  # seconds of subprocesses or quadrature: CI runs it, the fast tier does not
 def test_patterns_and_analyze_scripts_take_domain_disc(tmp_path):
     import json
     import subprocess
