@@ -306,8 +306,6 @@ BLEND_MAGIC = (b"BLENDER", b"\x1f\x8b", b"\x28\xb5\x2f\xfd")  # plain, gzip, zst
 def check_scene(scene: str, evaluator: str):
     """A run's scene at the door: a .blend exists, is readable and starts like one (Cycles only), else a scene
     name or .toml read through the one schema (its SceneSpec returned; None for a .blend)."""
-    import os
-    from pathlib import Path
 
     if not scene.endswith(".blend"):
         from ..scenes.scene_spec import load_scene
@@ -315,13 +313,9 @@ def check_scene(scene: str, evaluator: str):
         return load_scene(scene)
     if evaluator == "twin":
         raise ValueError("--evaluator twin needs a scene name, not a .blend")
-    path = Path(scene)
-    if not path.exists():
-        raise ValueError(f"scene: no such file {path}")
-    if not path.is_file():
-        raise ValueError(f"scene: {path} is not a file")
-    if not os.access(path, os.R_OK):
-        raise ValueError(f"scene: {path} is not readable")
+    from ..common.options import in_file
+
+    path = in_file(scene, (".blend",), "scene")
     with open(path, "rb") as f:
         head = f.read(8)
     if not head.startswith(BLEND_MAGIC):
