@@ -8,6 +8,7 @@ import sys
 
 import pytest
 from conftest import ROOT
+from run_helpers import check_board_page
 
 FRAME = (1920, 1080)
 LINE2 = {"total": 0.06, "repeats": 1, "generation": 0.0, "render": 0.05, "accumulate": 0.01}
@@ -45,22 +46,7 @@ def _grid_items(methods, spps, w=96, h=64, delta_e=1.18):
 
 
 def _check_fills_the_frame(plan, items):
-    """Inside 1920 x 1080, >= 85 % of it in one dimension, pictures >= 192 px wide, the title on one line, the
-    whole key under every reference, no label past its tile."""
-    from addon.core.figures import board_layout as bl
-
-    assert plan.width <= FRAME[0] and plan.height <= FRAME[1], (plan.width, plan.height)
-    assert max(plan.width / FRAME[0], plan.height / FRAME[1]) >= 0.85, (plan.width, plan.height)
-    assert min(b.width for b in plan.boxes if b.part in ("image", "error")) >= 192
-    assert [lab.part for lab in plan.labels if lab.key == "board"] == ["title"]
-    for it in items:
-        if it.kind == "reference":
-            texts = [lab.text for lab in plan.labels if lab.key == it.key and lab.part.startswith("key")]
-            assert {"order: first", "last sample", "dE = mean CIEDE2000"} <= set(texts)
-            assert any(t.startswith("inset: worst") for t in texts) and any(t.startswith("spectrum") for t in texts)
-            assert {"scale", "legend"} <= set(plan.parts(it.key))
-    assert bl.text_overflow(plan) == []
-    assert min(lab.size for lab in plan.labels) >= 0.02 * FRAME[1]
+    check_board_page(plan, items)  # run_helpers: the one page check
 
 
 SHAPES = {

@@ -10,6 +10,7 @@ import pytest
 from conftest import ROOT
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from run_helpers import check_board_page
 
 FRAME = (1920, 1080)
 LINE2 = {"total": 0.06, "repeats": 1, "generation": 0.0, "render": 0.05, "accumulate": 0.01}
@@ -52,26 +53,7 @@ def _board(arrangement, rows, cols, w, h):
 
 
 def _check_page(plan, items):
-    """One page measured from its plan: size, fill, picture widths, the title's one line (measured by the layout's
-    own text widths, the font's advances), every reference's whole key, labels inside their tiles."""
-    from addon.core.figures import board_layout as bl
-
-    assert plan.width <= FRAME[0] and plan.height <= FRAME[1], (plan.width, plan.height)
-    assert max(plan.width / FRAME[0], plan.height / FRAME[1]) >= 0.85, (plan.width, plan.height)
-    assert min(b.width for b in plan.boxes if b.part in ("image", "error")) >= 192
-    titles = [lab for lab in plan.labels if lab.key == "board"]
-    assert len(titles) == 1 and bl.text_width(titles[0].text, titles[0].size) <= plan.width - 2 * bl.MARGIN
-    for lab in plan.labels:  # every label inside its tile's column (or the board), by measured text width
-        right = plan.width if lab.key == "board" else plan.origins[lab.key][0] + plan.column_widths[
-            plan.cells[lab.key][0]]
-        assert 0 <= lab.left and lab.left + bl.text_width(lab.text, lab.size) <= right, lab
-    for it in items:
-        if it.kind == "reference":
-            texts = [lab.text for lab in plan.labels if lab.key == it.key and lab.part.startswith("key")]
-            assert {"order: first", "last sample", "dE = mean CIEDE2000"} <= set(texts)
-            assert any(t.startswith("inset: worst") for t in texts) and any(t.startswith("spectrum") for t in texts)
-            assert {"scale", "legend"} <= set(plan.parts(it.key))
-    assert min(lab.size for lab in plan.labels) >= 0.02 * FRAME[1]
+    check_board_page(plan, items)  # run_helpers: the one page check
 
 
 @pytest.mark.slow
