@@ -18,7 +18,7 @@ import numpy as np
 
 from ..common.hashing import lowbias32
 from ..common.unit_interval import clamp_unit
-from .registry import METHODS, check_params, check_seed, generate, generate_many, method
+from .registry import METHODS, camera_seeds, check_params, check_seed, generate, generate_many, method
 
 MODES = ("shared", "shift", "rotate_shift", "independent", "zsobol")
 TABLE_MODES = ("shared", "shift", "rotate_shift")  # the modes of one table (a point file has no others)
@@ -27,6 +27,8 @@ POINTS = "points:"  # a row "points:FILE": a user's own point set (point_files.p
 
 def is_points(name) -> bool:
     return isinstance(name, str) and name.startswith(POINTS)
+
+
 IN_SHADER_TABLE = 4096  # the pattern camera bakes tables of up to this many points; longer ones go by texture
 MAX_POSITIONS = 200_000_000  # H*W*K*dim float64 values held at once (1.6 GB), independent mode
 GOLDEN = 0x9E3779B9
@@ -146,11 +148,10 @@ class PixelPattern:
             return
         if self.camera == "kernel":
             # One seed per pixel, drawn as generate_many draws them, so passes() equals its rows bit for bit.
-            assert m.pixel_seeds is not None and m.at_seeds is not None, f"{name}: a camera kernel needs both"
+            assert m.at_seeds is not None, f"{name}: a camera kernel needs at_seeds"
             self.kernel_params = check_params(m, params)
             self.kernel, self._at_seeds = m.camera_kernel, m.at_seeds
-            self.pixel_seeds = np.asarray(m.pixel_seeds(np.random.default_rng([self.seed, 2]), height * width),
-                                          dtype=np.uint32).reshape(height, width)
+            self.pixel_seeds = camera_seeds(name, height * width, self.seed).reshape(height, width)
             return
         if mode == "independent":
             if m.deterministic and not params.get("scramble"):

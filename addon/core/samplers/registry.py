@@ -434,6 +434,20 @@ def check_seed(seed) -> int:
     return int(seed)
 
 
+def _many_rng(seed: int) -> np.random.Generator:
+    """The generator of generate_many's count patterns (and of a camera kernel's per-pattern seeds)."""
+    return np.random.default_rng([check_seed(seed), 2])
+
+
+def camera_seeds(name: str, count: int, seed: int) -> np.ndarray:
+    """The count 32-bit seeds a camera-kernel method's generate_many(name, n, count, seed=seed) gives its
+    patterns (Method.pixel_seeds on generate_many's generator): the pattern camera computes them from these."""
+    m = method(name)
+    if m.pixel_seeds is None:
+        raise ValueError(f"method: {name} has no camera kernel (pixel_seeds)")
+    return np.asarray(m.pixel_seeds(_many_rng(seed), count), dtype=np.uint32)
+
+
 def generate_many(name: str, n: int | None, count: int, *, dim: int = 2, seed: int = 0, domain: str = "square",
                   **params) -> np.ndarray:
     """count independent patterns, (count, n, dim): vectorized where the method allows, else one
@@ -446,7 +460,7 @@ def generate_many(name: str, n: int | None, count: int, *, dim: int = 2, seed: i
     if isinstance(count, bool) or not isinstance(count, (int, np.integer)) or not 1 <= count <= MAX_POINTS // (n or 1):
         raise ValueError(f"count: must be an integer in [1, {MAX_POINTS // (n or 1)}] (count x n <= {MAX_POINTS}), "
                          f"got {count!r}")
-    rng = np.random.default_rng([check_seed(seed), 2])
+    rng = _many_rng(seed)
     if m.many is not None and (domain == "square" or m.disc is None):
         many = clamp_unit(np.ascontiguousarray(m.many(n, dim, rng, count, **values), dtype=np.float64))
         if domain == "disc":
